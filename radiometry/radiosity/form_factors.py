@@ -17,6 +17,8 @@ Gauss rules on sub-intervals bisected towards the kernel's near singularity (pro
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -71,16 +73,25 @@ def visibility_rho(x: FloatArray, line: LinePiece, lo: FloatArray, hi: FloatArra
     """Bernstein-ellipse parameter ρ ≥ 1 of the kernel's nearest singularity for [lo, hi].
 
     The kernel, as a function of s on the line, has branch points at foot ± i·distance of x. A
-    q-point Gauss rule on [lo, hi] then errs by about ρ^(−2q).
+    q-point Gauss rule on [lo, hi] then errs by about ρ^(−2q). Shapes broadcast.
     """
     rel = x - line.origin[None, :]
     foot = dot(rel, line.direction[None, :])
     dist = np.abs(cross2(line.direction[None, :], rel))
-    half = 0.5 * (hi - lo)
-    z = ((foot - 0.5 * (lo + hi)) + 1j * dist) / np.where(half > 0.0, half, 1.0)
-    w = z + np.sqrt(z * z - 1.0)
-    aw = np.abs(w)
-    return np.maximum(aw, np.divide(1.0, aw, out=np.full_like(aw, np.inf), where=aw > 0.0))
+    return np.exp(_log_rho(foot, dist, lo, hi))
+
+
+def _log_rho(foot: FloatArray, dist: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """log ρ of the ellipse through foot + i·dist with foci lo, hi (broadcasting), ≥ 0.
+
+    In real arithmetic: the ellipse's semi-major axis over the half-length is
+    α = (|z − lo| + |z − hi|) / (hi − lo), and ρ = α + √(α² − 1), so log ρ = arccosh α.
+    """
+    length = hi - lo
+    # A zero-length interval is never split further: treat it as infinitely far.
+    alpha = np.divide(np.hypot(foot - lo, dist) + np.hypot(foot - hi, dist), length,
+                      out=np.full(np.broadcast(foot, lo).shape, np.inf), where=length > 0.0)
+    return np.arccosh(np.maximum(alpha, 1.0))  # α ≥ 1 up to rounding
 
 
 def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatArray,
@@ -120,7 +131,6 @@ def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatA
     m = x.shape[0]
     orders = mesh.orders
     a, b = mesh.a, mesh.b
-    n_el = a.size
     facing = dot(x - line.origin[None, :], normal[None, :]) > 0.0
     lo, hi = clip_to_front(x, nx, line)
     hi = np.where(facing, hi, lo)
@@ -130,18 +140,18 @@ def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatA
     pos = ov_hi > ov_lo
     full = np.any(pos & (ov_lo == a[None, :, None]) & (ov_hi == b[None, :, None]), axis=2)
     seen = np.any(pos, axis=2)
-    rho = visibility_rho(np.repeat(x, n_el, axis=0), line, np.tile(a, m), np.tile(b, m))
     # A q-point Gauss rule errs by about ρ^(−2q) relative to the element's view factor, which
     # is at most length / (2 · distance): far elements pass even at low order.
     rel = x - line.origin[None, :]
     foot = dot(rel, line.direction[None, :])[:, None]
     dist = np.abs(cross2(line.direction[None, :], rel))[:, None]
+    log_rho = _log_rho(foot, dist, a[None, :], b[None, :])
     along = np.maximum(np.maximum(a[None, :] - foot, foot - b[None, :]), 0.0)
     gap = np.hypot(along, dist)
     vf = np.minimum(1.0, np.divide((b - a)[None, :], 2.0 * gap, out=np.ones_like(gap),
                                    where=gap > 0.0))
-    smooth = (2.0 * np.tile(orders, m) * np.log(rho) >= np.log(1.0 / tol)
-              + np.log(np.maximum(vf.ravel(), 1e-300))).reshape(m, n_el)
+    smooth = 2.0 * orders[None, :] * log_rho >= np.log(1.0 / tol) \
+        + np.log(np.maximum(vf, 1e-300))
     nystrom = full & smooth
     # Nyström block on the element nodes, kept only where the element is wholly visible and the
     # kernel is smooth on it.
@@ -158,23 +168,42 @@ def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatA
     u, wq, _ = gauss_legendre(PRODUCT_ORDER)
     mid, half = 0.5 * (plo + phi), 0.5 * (phi - plo)
     sq = mid[:, None] + half[:, None] * u[None, :]                # (Q, nq)
-    wts = half[:, None] * wq[None, :]
-    kq = line_kernel(x[ti], nx[ti], line, normal, sq) * wts
-    flat = np.zeros(m * mesh.size)
-    for q, rows, cols, phi_b in mesh.basis_groups(np.repeat(ei, PRODUCT_ORDER), sq.ravel()):
-        # rows index (piece, Gauss point) pairs; each piece's points share one element.
-        w_k = kq.ravel()[rows][:, None] * phi_b
-        tgt = np.repeat(ti, PRODUCT_ORDER)[rows]
-        flat += np.bincount((tgt[:, None] * mesh.size + cols).ravel(), weights=w_k.ravel(),
-                            minlength=flat.size)
+    kq = line_kernel(x[ti], nx[ti], line, normal, sq) * (half[:, None] * wq[None, :])
+    # Legendre moments ∫ K P_j(u(y)) dy of each piece in its element's coordinate u, j ≤ q
+    # (three-term recurrence), then the Lagrange basis of the q nodes by the discrete
+    # Legendre transform: φ_k = Σ_j (j + ½) w_k P_j(u_k) P_j (exact for degree < q).
+    q_el = orders[ei]
+    ea, eb = a[ei], b[ei]
+    u_loc = (2.0 * sq - (ea + eb)[:, None]) / (eb - ea)[:, None]
+    q_max = int(np.max(q_el))
+    mom = np.empty((ti.size, q_max + 1))
+    p_prev, p_cur = np.ones_like(u_loc), u_loc
+    mom[:, 0] = kq.sum(axis=1)
+    for j in range(1, q_max + 1):
+        mom[:, j] = np.einsum("ij,ij->i", kq, p_cur)
+        p_prev, p_cur = p_cur, ((2 * j + 1) * u_loc * p_cur - j * p_prev) / (j + 1)
+    index, weight = [], []
+    for q in np.unique(q_el):
+        sel = np.nonzero(q_el == q)[0]
+        node_w = mom[sel, :q] @ _legendre_to_nodes(int(q))           # (n, q)
+        first = ti[sel] * mesh.size + mesh.offsets[ei[sel]]
+        index.append((first[:, None] + np.arange(q)[None, :]).ravel())
+        weight.append(node_w.ravel())
         if moments is not None:
-            ee = np.repeat(ei, PRODUCT_ORDER)[rows]
-            u_loc = (2.0 * sq.ravel()[rows] - a[ee] - b[ee]) / (b[ee] - a[ee])
-            lq = np.polynomial.legendre.legval(u_loc, np.eye(q + 1)[q])
-            moments.reshape(-1)[:] += np.bincount(tgt * mesh.size + mesh.offsets[ee],
-                                                  weights=kq.ravel()[rows] * lq,
-                                                  minlength=flat.size)
+            moments.reshape(-1)[:] += np.bincount(first, weights=mom[sel, q],
+                                                  minlength=m * mesh.size)
+    flat = np.bincount(np.concatenate(index), weights=np.concatenate(weight),
+                       minlength=m * mesh.size)
     return out + flat.reshape(m, mesh.size), moments
+
+
+@cache
+def _legendre_to_nodes(q: int) -> FloatArray:
+    """(q, q) matrix T with T[j, k] = (j + ½) w_k P_j(u_k) at the q Gauss nodes u_k, weights w_k:
+    Legendre moments (m_j) @ T are the integrals of the Lagrange basis of the nodes."""
+    u, w, _ = gauss_legendre(q)
+    vander = np.polynomial.legendre.legvander(u, q - 1)        # (k, j) = P_j(u_k)
+    return (np.arange(q) + 0.5)[:, None] * vander.T * w[None, :]
 
 
 def _subdivide(x: FloatArray, line: LinePiece, ti: NDArray[np.intp],
@@ -187,16 +216,16 @@ def _subdivide(x: FloatArray, line: LinePiece, ti: NDArray[np.intp],
     for _ in range(200):
         if idx.size == 0:
             break
-        rho = visibility_rho(x[ti], line, lo, hi)
+        rel = x[ti] - line.origin[None, :]
+        foot = dot(rel, line.direction[None, :])
+        dist = np.abs(cross2(line.direction[None, :], rel))
         # Pieces a few ulps long cannot be split further in s (a corner at the far end of a
         # segment); their view factor is below 1e-15 of the segment's.
-        ok = (np.log(rho) >= need) | (hi - lo <= 8.0 * np.spacing(np.abs(hi)))
+        ok = (_log_rho(foot, dist, lo, hi) >= need) | (hi - lo <= 8.0 * np.spacing(np.abs(hi)))
         done_i.append(idx[ok])
         done_lo.append(lo[ok])
         done_hi.append(hi[ok])
-        ti, idx, lo, hi = ti[~ok], idx[~ok], lo[~ok], hi[~ok]
-        rel = x[ti] - line.origin[None, :]
-        foot = dot(rel, line.direction[None, :])
+        ti, idx, lo, hi, foot = ti[~ok], idx[~ok], lo[~ok], hi[~ok], foot[~ok]
         inner = (foot > lo + 1e-3 * (hi - lo)) & (foot < hi - 1e-3 * (hi - lo))
         # Split at the foot of the perpendicular when it falls inside, else bisect: the half
         # nearer the foot keeps splitting, which grades the pieces geometrically towards it.
