@@ -93,7 +93,10 @@ FAR_SEGMENT_RATIO = 8.0
 #: In the far field, the contour of a cut disk is replaced by the quadrature when its arc and
 #: chord terms cancel by more than this factor, (|arc| + |chord|) / |arc + chord| [1].
 CONTOUR_AMPLIFICATION_LIMIT = 100.0
-_CHUNK = 32768
+#: Receivers processed per block: large enough that the per-call overhead, paid with the
+#: interpreter lock held, stays small beside the work when two threads share the blocks (65536
+#: measured best, against 8192–262144) [1].
+_CHUNK = 65536
 #: Receivers per block of the far-field quadrature (keeps (n, nθ, nv) in cache) [1].
 _QUAD_BLOCK = 512
 

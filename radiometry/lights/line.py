@@ -111,8 +111,10 @@ _G = tuple((-1) ** k / factorial(2 * k + 3) for k in range(8))[::-1]
 # Floor of a denominator that is 0 only where nothing is visible (see _unit_irradiance).
 _TINY = float(np.finfo(np.float64).tiny)
 
-# Receivers evaluated per vectorised block (see LineLight.irradiance).
-_BLOCK = 8192
+#: Receivers evaluated per vectorised block (see LineLight.irradiance): large enough that the per-
+#: call overhead, paid with the interpreter lock held, stays small beside the work when two threads
+#: share the blocks (65536 measured best, against 8192–262144).
+_BLOCK = 65536
 #: Receivers whose distance along the segment to its nearer end exceeds this many times their
 #: distance to its line get the compensated cross product (they would lose > 1.8 digits).
 _CANCEL_RATIO = 64.0

@@ -72,9 +72,11 @@ def row_sum(a: FloatArray, out: FloatArray) -> FloatArray:
     return out
 
 
-# Receivers are processed in chunks of this many rows: the temporaries then stay in the CPU
-# cache and are reused, which is about twice as fast as whole-array temporaries of 10^6 rows.
-CHUNK = 32768
+# Receivers are processed in chunks of this many rows: the temporaries are reused, which is
+# faster than whole-array temporaries of 10^6 rows, and each chunk is long enough that the
+# per-call overhead (paid with the interpreter lock held) stays small beside the work when two
+# threads share the chunks (point and spot lights: 131072 measured best, against 16384–131072).
+CHUNK = 131072
 
 # Large inputs are split into one block per core, evaluated in threads (numpy releases the GIL
 # inside its loops). Each block writes its own slice of the output: the result does not depend

@@ -100,8 +100,10 @@ FAR_AMPLIFICATION_LIMIT = 16.0
 #: Close to the light, the quadrature by height ratio replaces the contour sum only where that
 #: sum amplifies rounding by more than this factor (below it, it loses at most ~2.7 digits) [1].
 HEIGHT_AMPLIFICATION_LIMIT = 512.0
-#: Receivers processed per block, to keep the (N, M) temporaries in cache [1].
-_CHUNK = 32768
+#: Receivers processed per block: large enough that the per-call overhead, paid with the
+#: interpreter lock held, stays small beside the work when two threads share the blocks (65536
+#: measured best, against 8192–262144) [1].
+_CHUNK = 65536
 #: Triangles per block of the far-field quadrature (keeps (n, nodes) in cache) [1].
 _QUAD_BLOCK = 512
 

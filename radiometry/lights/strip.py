@@ -42,8 +42,10 @@ from radiometry.vectors import as_points_normals, as_vector, norm
 
 __all__ = ["StripLight"]
 
-#: Receivers per block of evaluation (fits the temporaries in a 1 MiB cache).
-_BLOCK = 16384
+#: Receivers per block of evaluation: large enough that the per-call overhead, paid with the
+#: interpreter lock held, stays small beside the work when two threads share the blocks (65536
+#: measured best, against 8192–262144).
+_BLOCK = 65536
 
 
 @dataclass(frozen=True)
