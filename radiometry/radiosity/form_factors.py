@@ -181,19 +181,21 @@ def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatA
     mom[:, 0] = kq.sum(axis=1)
     for j in range(1, q_max + 1):
         mom[:, j] = np.einsum("ij,ij->i", kq, p_cur)
-        p_prev, p_cur = p_cur, ((2 * j + 1) * u_loc * p_cur - j * p_prev) / (j + 1)
+        if j < q_max:
+            p_prev, p_cur = p_cur, ((2 * j + 1) * u_loc * p_cur - j * p_prev) / (j + 1)
+    first = ti * mesh.size + mesh.offsets[ei]      # flat index of each piece's first node
     index, weight = [], []
     for q in np.unique(q_el):
         sel = np.nonzero(q_el == q)[0]
         node_w = mom[sel, :q] @ _legendre_to_nodes(int(q))           # (n, q)
-        first = ti[sel] * mesh.size + mesh.offsets[ei[sel]]
-        index.append((first[:, None] + np.arange(q)[None, :]).ravel())
+        index.append((first[sel, None] + np.arange(q)[None, :]).ravel())
         weight.append(node_w.ravel())
-        if moments is not None:
-            moments.reshape(-1)[:] += np.bincount(first, weights=mom[sel, q],
-                                                  minlength=m * mesh.size)
     flat = np.bincount(np.concatenate(index), weights=np.concatenate(weight),
                        minlength=m * mesh.size)
+    if moments is not None:
+        # The first neglected mode P_q of each piece's element, in its first node's column.
+        moments.reshape(-1)[:] = np.bincount(first, weights=mom[np.arange(ti.size), q_el],
+                                             minlength=m * mesh.size)
     return out + flat.reshape(m, mesh.size), moments
 
 
