@@ -109,17 +109,22 @@ _QUAD_BLOCK = 512
 
 
 
-def _duffy_rule(order: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+def _duffy_rule(order: int) -> tuple[FloatArray, ...]:
     """Collapsed (Duffy) Gauss–Legendre product rule on the unit triangle.
 
     x = (1-u) A + u (1-v) B + u v C, dA = 2|ABC| u du dv; returns the barycentric weights of the
-    nodes (WA, WB, WC) and the quadrature weights (including the Jacobian u), each (order²,).
+    nodes (WA, WB, WC) and the quadrature weights (including the Jacobian u), each (order²,);
+    then the nodes' quadratic basis (6, order²) — the products WA², WB², WC², 2 WA WB, 2 WA WC,
+    2 WB WC, so that |x|² = [A·A, B·B, C·C, A·B, A·C, B·C] @ basis — and the linear one
+    (3, order²).
     """
     x, w = np.polynomial.legendre.leggauss(order)
     u = np.repeat(0.5 * (x + 1.0), order)
     v = np.tile(0.5 * (x + 1.0), order)
     weights = np.outer(0.5 * w, 0.5 * w).ravel() * u
-    return 1.0 - u, u * (1.0 - v), u * v, weights
+    wa, wb, wc = 1.0 - u, u * (1.0 - v), u * v
+    quadratic = np.stack([wa * wa, wb * wb, wc * wc, 2.0 * wa * wb, 2.0 * wa * wc, 2.0 * wb * wc])
+    return wa, wb, wc, weights, quadratic, np.stack([wa, wb, wc])
 
 
 #: Triangle rules by the ratio (distance to the piece) / (its size) >= 8, 14, 40: 9-, 7- and
@@ -128,7 +133,8 @@ _RULES = ((8.0, _duffy_rule(9)), (14.0, _duffy_rule(7)), (40.0, _duffy_rule(5)))
 #: Triangle rules by β = H / a >= 1, 2, 4 (H the receiver's height above the light's plane, a
 #: half the diagonal of the piece's bounding box, so every chord of a fan triangle has
 #: half-length <= a): 16-, 11- and 8-point rules (Bernstein parameters β + sqrt(1 + β²) >= 2.41,
-#: 4.24, 8.12; see the module notes).
+#: 4.24, 8.12; see the module notes). Lower orders at larger β or ratio (6 points at β >= 8, 4
+#: at ratio >= 100) were measured to miss 1e-13 on slivers against the 30-digit references.
 _HEIGHT_RULES = ((1.0, 16, _duffy_rule(16)), (2.0, 11, _duffy_rule(11)),
                  (4.0, 8, _duffy_rule(8)))
 
@@ -451,7 +457,9 @@ class _Loop:
             q, qs, qh, ok = d, rel, h, np.ones(len(p), dtype=bool)
         else:
             both, qh, ok = _clip3(np.concatenate([d, rel], axis=2), h)
-            q, qs = both[..., :3], both[..., 3:]
+            # Contiguous: the quadrature gathers its corners by row (np.take copies a strided
+            # array whole on every call).
+            q, qs = np.ascontiguousarray(both[..., :3]), both[..., 3:]
         spread = q - q[:, :1, :]
         size2 = np.max(np.einsum("nmk,nmk->nm", spread, spread), axis=1)
         dist2 = np.einsum("nk,nk->n", q[:, 0], q[:, 0])
@@ -468,18 +476,23 @@ class _Loop:
         # below ratio 8 take the 9-point rule) or by its height ratio β; rows that meet neither
         # by rounding at a threshold take the 22-point rule.
         height2 = (q[:, 0] @ nl) ** 2                         # H² [m^2]
-        extent = qs.max(axis=1) - qs.min(axis=1)              # bounding box of the piece [m]
+        hi, lo = qs[:, 0].copy(), qs[:, 0].copy()             # bounding box of the piece [m]
+        for j in range(1, qs.shape[1]):                       # (faster than a middle-axis max)
+            np.maximum(hi, qs[:, j], out=hi)
+            np.minimum(lo, qs[:, j], out=lo)
+        extent = hi - lo
         half2 = 0.25 * np.einsum("nk,nk->n", extent, extent)  # (its half-diagonal)² [m^2]
         order = np.full(len(p), 16)
-        order = np.where(height2 >= 4.0 * half2, 11, order)
-        order = np.where(height2 >= 16.0 * half2, 8, order)
+        for beta, k, _ in _HEIGHT_RULES[1:]:
+            order = np.where(height2 >= beta * beta * half2, k, order)
         order = np.where(far | (dist2 >= 8.0**2 * size2), np.minimum(order, 9), order)
-        order = np.where(dist2 >= 14.0**2 * size2, 7, order)
-        order = np.where(dist2 >= 40.0**2 * size2, 5, order)
-        rules = {9: _RULES[0][1], 7: _RULES[1][1], 5: _RULES[2][1]}
-        rules.update({k: rule for _, k, rule in _HEIGHT_RULES})
+        rules = {k: rule for _, k, rule in _HEIGHT_RULES}
+        for ratio, rule in _RULES:
+            k = int(np.sqrt(rule[3].size))
+            order = np.where(dist2 >= ratio * ratio * size2, np.minimum(order, k), order)
+            rules[k] = rule
         out = np.zeros(len(p))
-        for k in np.unique(order[ok]):
+        for k in np.flatnonzero(np.bincount(order[ok])):   # the orders in use, ascending
             pairs = np.flatnonzero(live & (ok & (order == k))[:, None])  # (row, triangle)
             if pairs.size:
                 out += _fan_quadrature3(q, qh, twice_area, pairs, rules[int(k)])
@@ -694,13 +707,16 @@ def _clip3(d: FloatArray, h: FloatArray) -> tuple[FloatArray, FloatArray, FloatA
     idx = np.where(idx < 0, idx[:, -1:], idx)   # leading empties repeat the loop's last point
     ok = idx[:, -1] >= 0
     idx = np.maximum(idx, 0)
-    return (np.take_along_axis(q, idx[:, :, None], axis=1), np.take_along_axis(qh, idx, axis=1),
-            ok)
+    flat = (idx + (2 * m) * np.arange(nrec)[:, None]).reshape(-1)   # rows of the flat loops
+    # (np.take of whole rows of contiguous arrays: several times faster than take_along_axis)
+    return (np.take(q.reshape(-1, d.shape[2]), flat, axis=0).reshape(q.shape),
+            np.take(qh.reshape(-1), flat).reshape(qh.shape), ok)
 
 
 def _fan_quadrature3(q: FloatArray, qh: FloatArray, twice_area: FloatArray, pairs: FloatArray,
-                     rule: tuple[FloatArray, FloatArray, FloatArray, FloatArray]) -> FloatArray:
-    """∫ h / |x − p|^4 dA over fans of loops q (N, K, 3) given relative to p, heights qh (N, K).
+                     rule: tuple[FloatArray, ...]) -> FloatArray:
+    """∫ h / |x − p|^4 dA over fans of loops q (N, K, 3) given relative to p, heights qh (N, K),
+    both C-contiguous (np.take would copy a strided array whole on every call).
 
     ``pairs`` indexes (row, j) of ``twice_area`` (N, K − 2) row-major: the triangles
     (q_0, q_j, q_{j+1}) to integrate; returns the sum per row (N,), triangles added in order of
@@ -709,7 +725,7 @@ def _fan_quadrature3(q: FloatArray, qh: FloatArray, twice_area: FloatArray, pair
     temporaries stay in cache.
     """
     k = q.shape[1]
-    qf, qhf = q.reshape(-1, 3), qh.reshape(-1)      # flat views: 1D gathers are fast
+    qf, qhf = q.reshape(-1, 3), qh.reshape(-1)      # flat views (q, qh contiguous)
     rows = pairs // (k - 2)
     first = rows * k                                # flat index of q_0 of each row
     mid = first + pairs % (k - 2) + 1               # … and of q_j
@@ -727,20 +743,26 @@ def _fan_quadrature3(q: FloatArray, qh: FloatArray, twice_area: FloatArray, pair
 def _triangle_rule(a, b, c, ha, hb, hc, rule):
     """Σ w h(x)/|x|^4 over the nodes x of the triangles (a, b, c) (n, 3), heights (n,).
 
-    The nodes' coordinates and heights, convex combinations of the corners', come from one
-    matrix product (n·4, 3) @ (3, nodes).
+    |x|² at the nodes is the quadratic form of the corners' Gram entries in the barycentric
+    weights, and h their linear combination: two matrix products (n, 6) @ (6, nodes) and
+    (n, 3) @ (3, nodes). The quadrature is used only where every corner is seen within 90° of
+    every other (the piece is at least its size away), so the Gram entries are >= 0 and the
+    form is a sum of non-negative terms: |x|² keeps full relative precision.
     """
-    wa, wb, wc, weights = rule
-    n = a.shape[0]
-    corners = np.empty((n, 4, 3))                        # [row, coordinate or height, corner]
-    corners[:, :3, 0], corners[:, :3, 1], corners[:, :3, 2] = a, b, c
-    corners[:, 3, 0], corners[:, 3, 1], corners[:, 3, 2] = ha, hb, hc
-    x = (corners.reshape(4 * n, 3) @ np.stack([wa, wb, wc])).reshape(n, 4, -1)
-    r2 = x[:, 0] * x[:, 0]
-    r2 += x[:, 1] * x[:, 1]
-    r2 += x[:, 2] * x[:, 2]                              # |x|² [m^2]
+    weights, quadratic, linear = rule[3], rule[4], rule[5]
+    gram = np.empty((a.shape[0], 6))
+    gram[:, 0] = np.einsum("ij,ij->i", a, a)
+    gram[:, 1] = np.einsum("ij,ij->i", b, b)
+    gram[:, 2] = np.einsum("ij,ij->i", c, c)
+    gram[:, 3] = np.einsum("ij,ij->i", a, b)
+    gram[:, 4] = np.einsum("ij,ij->i", a, c)
+    gram[:, 5] = np.einsum("ij,ij->i", b, c)
+    heights = np.stack([ha, hb, hc], axis=1)
+    r2 = gram @ quadratic                                # |x|² at the nodes [m^2]
     r2 *= r2
-    return (x[:, 3] / r2) @ weights
+    h = heights @ linear                                 # h at the nodes [m]
+    h /= r2
+    return h @ weights
 
 
 @dataclass(frozen=True)
