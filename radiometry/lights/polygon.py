@@ -425,9 +425,14 @@ class _Loop:
             if quad.size:
                 val = self._quadrature(p[quad], n[quad], far[quad])
                 e[quad] = np.abs(pz[quad]) * val
-            rest = sel[~valid]
+            # The rearranged sum is for receivers close to the light's plane: at a height above
+            # the piece's half-diagonal (where the amplification is <= HEIGHT_AMPLIFICATION_LIMIT,
+            # or the height rule would apply) it was measured to lower the amplification for
+            # only one row in six, and never below that limit's.
+            low = ~valid & (pz[sel] * pz[sel] < half2)
+            rest = sel[low]
             if rest.size:
-                keep = np.flatnonzero(~valid)
+                keep = np.flatnonzero(low)
                 qx, qy = _cols(qx, keep), _cols(qy, keep)
                 val, mag, ok = _near_plane_contour(qx, qy, pz[rest], nx[rest], ny[rest],
                                                    nz[rest])
@@ -625,7 +630,9 @@ def _clip2(ax: FloatArray, ay: FloatArray, h: FloatArray) -> tuple[FloatArray, F
     idx = np.where(valid, np.arange(2 * m)[:, None], -1)
     idx = np.maximum.accumulate(idx, axis=0)
     idx = np.maximum(np.where(idx < 0, idx[-1:], idx), 0)
-    return np.take_along_axis(qx, idx, axis=0), np.take_along_axis(qy, idx, axis=0)
+    flat = (idx * nrec + np.arange(nrec)).reshape(-1)   # (flat gathers: faster than
+    return (np.take(qx.reshape(-1), flat).reshape(qx.shape),   # take_along_axis)
+            np.take(qy.reshape(-1), flat).reshape(qy.shape))
 
 
 def _near_plane_contour(qx, qy, pz, nx, ny, nz):
