@@ -611,6 +611,23 @@ def _chord_term(xx, xy, yx, yy, pz, nx, ny, nz):
     return _edge_term(xx, xy, yx, yy, ex, ey, ex * ex + ey * ey, pz, pz * pz, nx, ny, nz)
 
 
+def _previous_valid(valid: NDArray[np.bool_]) -> tuple[NDArray[np.intp], NDArray[np.bool_]]:
+    """For slots (K, N) of loops: the index of the last valid slot at or before each slot, the
+    leading ones wrapping round to the loop's last valid slot (0 where none is); and whether a
+    loop has any valid slot (N,).
+
+    A running maximum of (slot + 1) over the valid slots, one row at a time
+    (np.maximum.accumulate along a short axis is several times slower).
+    """
+    code = valid * np.arange(1, valid.shape[0] + 1)[:, None]   # slot + 1 where valid, else 0
+    for j in range(1, code.shape[0]):
+        np.maximum(code[j], code[j - 1], out=code[j])
+    last = code[-1]
+    ok = last > 0
+    code = np.where(code == 0, last, code)      # leading empties repeat the loop's last point
+    return np.maximum(code - 1, 0), ok
+
+
 def _clip2(ax: FloatArray, ay: FloatArray, h: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Sutherland–Hodgman clip of loops (M, N) of the light's plane to h >= 0: (2M, N) loops.
 
@@ -627,9 +644,7 @@ def _clip2(ax: FloatArray, ay: FloatArray, h: FloatArray) -> tuple[FloatArray, F
     qx[1::2], qy[1::2] = bx, by
     valid = np.empty((2 * m, nrec), dtype=bool)
     valid[0::2], valid[1::2] = cross, inb
-    idx = np.where(valid, np.arange(2 * m)[:, None], -1)
-    idx = np.maximum.accumulate(idx, axis=0)
-    idx = np.maximum(np.where(idx < 0, idx[-1:], idx), 0)
+    idx, _ = _previous_valid(valid)
     flat = (idx * nrec + np.arange(nrec)).reshape(-1)   # (flat gathers: faster than
     return (np.take(qx.reshape(-1), flat).reshape(qx.shape),   # take_along_axis)
             np.take(qy.reshape(-1), flat).reshape(qy.shape))
@@ -709,11 +724,8 @@ def _clip3(d: FloatArray, h: FloatArray) -> tuple[FloatArray, FloatArray, FloatA
     q[:, 0::2], q[:, 1::2] = x, db
     qh[:, 0::2], qh[:, 1::2] = 0.0, np.maximum(hb, 0.0)
     valid[:, 0::2], valid[:, 1::2] = cross, inb
-    idx = np.where(valid, np.arange(2 * m), -1)
-    idx = np.maximum.accumulate(idx, axis=1)
-    idx = np.where(idx < 0, idx[:, -1:], idx)   # leading empties repeat the loop's last point
-    ok = idx[:, -1] >= 0
-    idx = np.maximum(idx, 0)
+    idx, ok = _previous_valid(valid.T)
+    idx = idx.T
     flat = (idx + (2 * m) * np.arange(nrec)[:, None]).reshape(-1)   # rows of the flat loops
     # (np.take of whole rows of contiguous arrays: several times faster than take_along_axis)
     return (np.take(q.reshape(-1, d.shape[2]), flat, axis=0).reshape(q.shape),
