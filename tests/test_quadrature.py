@@ -14,6 +14,7 @@ import pytest
 
 from radiometry import quadrature as quad
 from radiometry.lights.strip import StripLight
+from tests.lights.test_strip import reference_irradiance as strip_reference
 
 
 def _module(name: str):
@@ -60,39 +61,6 @@ def _bounded(res, exact, slack=1e-14):
 
 
 # --- independent references ------------------------------------------------------------------
-
-
-def strip_reference(light: StripLight, p, n, dps: int = 30) -> float:
-    """E = ∫ (π/2) Le max(cos θr, 0) cos θe / r dl, split at the receiver's horizon (mpmath)."""
-    mp.mp.dps = dps
-    a = [mp.mpf(float(v)) for v in light.start]
-    b = [mp.mpf(float(v)) for v in light.end]
-    p = [mp.mpf(float(v)) for v in p]
-    n = [mp.mpf(float(v)) for v in n]
-    e = [b[0] - a[0], b[1] - a[1]]
-    length = mp.sqrt(e[0] ** 2 + e[1] ** 2)
-    nl = [e[1] / length, -e[0] / length]
-
-    def f(t):
-        d = [a[0] + t * e[0] - p[0], a[1] + t * e[1] - p[1]]
-        r = mp.sqrt(d[0] ** 2 + d[1] ** 2)
-        cos_r = max((n[0] * d[0] + n[1] * d[1]) / r, 0)
-        cos_e = -(nl[0] * d[0] + nl[1] * d[1]) / r
-        cos_e = {"front": max(cos_e, 0), "back": max(-cos_e, 0), "both": abs(cos_e)}[light.sides]
-        return mp.pi / 2 * cos_r * cos_e / r
-
-    breaks = [mp.mpf(0), mp.mpf(1)]
-    ne = n[0] * e[0] + n[1] * e[1]
-    if ne != 0:
-        t = -(n[0] * (a[0] - p[0]) + n[1] * (a[1] - p[1])) / ne
-        if 0 < t < 1:
-            breaks.append(t)
-    # The foot of the perpendicular: a near receiver's peak goes to an endpoint of a piece,
-    # where tanh-sinh quadrature resolves it.
-    t_q = ((p[0] - a[0]) * e[0] + (p[1] - a[1]) * e[1]) / length**2
-    if 0 < t_q < 1:
-        breaks.append(t_q)
-    return float(mp.quad(f, sorted(breaks)) * length)
 
 
 def rect_reference(corner, e1, e2, p, n, dps: int = 20) -> float:
