@@ -665,41 +665,42 @@ def _near_plane_contour(qx, qy, pz, nx, ny, nz):
     2π of Σ s_i φ_i; rows where that sum is not within 1e-6 of one (the foot on the loop) are
     reported invalid. Also returns the sum of the magnitudes of the terms (a rounding estimate).
     """
-    k = qx.shape[0]
+    # All K edges at once: few rows reach here, so the per-call overhead (paid under the
+    # interpreter lock) outweighs the larger temporaries; the sums run edge by edge, in order.
     pz2 = pz * pz
-    g_sum = np.zeros(pz.shape[0])
-    g_abs = np.zeros(pz.shape[0])
-    dev_abs = np.zeros(pz.shape[0])
-    beta_s = np.zeros(pz.shape[0])
-    dev_s = np.zeros(pz.shape[0])
-    corr_s = np.zeros(pz.shape[0])
-    for i in range(k):
-        j = (i + 1) % k
-        ax, ay, bx, by = qx[i], qy[i], qx[j], qy[j]
-        ex, ey = bx - ax, by - ay
-        e2 = ex * ex + ey * ey
-        cz = ax * by - ay * bx
-        acz = np.abs(cz)
-        cn = np.sqrt(pz2 * e2 + cz * cz)
-        ab = ax * bx + ay * by
-        beta = np.arctan2(cn, ab + pz2)
-        live = cn > 0.0
-        safe = np.where(live, cn, 1.0)
-        sgn = np.sign(cz)
-        g_term = np.where(live, beta * (nx * ey - ny * ex) / safe, 0.0)
-        g_sum += g_term
-        g_abs += np.abs(g_term)
-        beta_s += sgn * beta
-        dev = np.arctan2(pz2 * (ab * e2 / (safe + acz) - acz), (ab + pz2) * ab + cn * acz)
-        dev_s += np.where(live, sgn * dev, 0.0)
-        corr = np.where(live, beta * pz2 * e2 / (safe * (safe + acz)), 0.0)
-        corr_s += sgn * corr
-        dev_abs += np.where(live, np.abs(dev), 0.0) + corr
+    ax, ay = qx, qy
+    bx, by = np.roll(qx, -1, axis=0), np.roll(qy, -1, axis=0)
+    ex, ey = bx - ax, by - ay
+    e2 = ex * ex + ey * ey
+    cz = ax * by - ay * bx
+    acz = np.abs(cz)
+    cn = np.sqrt(pz2 * e2 + cz * cz)
+    ab = ax * bx + ay * by
+    beta = np.arctan2(cn, ab + pz2)
+    live = cn > 0.0
+    safe = np.where(live, cn, 1.0)
+    sgn = np.sign(cz)
+    g_term = np.where(live, beta * (nx * ey - ny * ex) / safe, 0.0)
+    dev = np.arctan2(pz2 * (ab * e2 / (safe + acz) - acz), (ab + pz2) * ab + cn * acz)
+    corr = np.where(live, beta * pz2 * e2 / (safe * (safe + acz)), 0.0)
+    g_sum, g_abs = _edge_sum(g_term), _edge_sum(np.abs(g_term))
+    beta_s = _edge_sum(sgn * beta)
+    dev_s = _edge_sum(np.where(live, sgn * dev, 0.0))
+    corr_s = _edge_sum(sgn * corr)
+    dev_abs = _edge_sum(np.where(live, np.abs(dev), 0.0) + corr)
     phi_s = beta_s - dev_s                   # Σ s_i φ_i, a multiple of 2π
     w = np.round(phi_s / (2.0 * np.pi))
     ok = np.abs(phi_s - 2.0 * np.pi * w) < 1e-6
     mag = np.abs(pz) * g_abs + np.abs(nz) * (2.0 * np.pi * np.abs(w) + dev_abs)
     return pz * g_sum + nz * (2.0 * np.pi * w + dev_s - corr_s), mag, ok
+
+
+def _edge_sum(terms: FloatArray) -> FloatArray:
+    """Σ over the first axis of (K, N), added edge by edge in order (as a loop would)."""
+    out = terms[0].copy()
+    for row in terms[1:]:
+        out += row
+    return out
 
 
 def _clip3(d: FloatArray, h: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
