@@ -312,7 +312,9 @@ def run(quick: bool = False) -> str:
             "below 1e-14 relative); *stress*: receivers 1e-6·size from the emitting face "
             "(against 30-digit mpmath references of the defining integral where the source "
             "tree's tests/data is present, else near-singular quadrature) and 1e6·size away, "
-            "normals tilted up to 60°.", "",
+            "normals tilted up to 60°. Wall-clock rates on this shared virtual machine move by "
+            "up to ±30% between runs minutes apart, the whole table together; the table is one "
+            "run.", "",
             "| light | points/s | CPU-time rate | target | meets | × floor | max rel. error | "
             "stress |",
             "| --- | ---: | ---: | ---: | :---: | ---: | --- | --- |"]
