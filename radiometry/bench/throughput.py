@@ -12,10 +12,11 @@ estimate is below 1e-14 relative.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -286,6 +287,15 @@ def _reference_function(light: Any, kind: str) -> Callable[[list, list], Any] | 
     return ref
 
 
+def _compiled_note() -> str:
+    """Which path the polygon and rectangle lights take here."""
+    compiled = _try("radiometry.lights._compiled", "AVAILABLE")
+    if compiled:
+        return ("compiled contour (the `fast` extra, numba) with the numpy path for the "
+                "receivers it flags; the rows marked *numpy only* are the same lights without it")
+    return "numpy path (the `fast` extra, numba, is not installed)"
+
+
 def _rowdot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.einsum("...i,...i->...", a, b)
 
@@ -312,25 +322,57 @@ def run(quick: bool = False) -> str:
             "below 1e-14 relative); *stress*: receivers 1e-6·size from the emitting face "
             "(against 30-digit mpmath references of the defining integral where the source "
             "tree's tests/data is present, else near-singular quadrature) and 1e6·size away, "
-            "normals tilted up to 60°. Wall-clock rates on this shared virtual machine move by "
+            "normals tilted up to 60°. Polygon and rectangle lights: "
+            f"{_compiled_note()}. Wall-clock rates on this shared virtual machine move by "
             "up to ±30% between runs minutes apart, the whole table together; the table is one "
             "run.", "",
             "| light | points/s | CPU-time rate | target | meets | × floor | max rel. error | "
             "stress |",
             "| --- | ---: | ---: | ---: | :---: | ---: | --- | --- |"]
-    for label, kind, light, target in lights():
+    compiled = bool(_try("radiometry.lights._compiled", "AVAILABLE"))
+    runs = [(label, kind, light, target, None) for label, kind, light, target in lights()]
+    if compiled:
+        # The same lights on the numpy path alone, for comparison.
+        runs += [(f"{label} (numpy only)", kind, light, target, False)
+                 for label, kind, light, target, _ in runs if kind in ("rect", "polygon")]
+    for label, kind, light, target, path in runs:
+        if kind in ("rect", "polygon") and compiled:
+            path = True if path is None else path
         dim = getattr(light, "dim", 3)
         p, n = _receivers(count, dim, seed=1)
-        wall, cpu = _median_time(lambda light=light, p=p, n=n: light.irradiance(p, n), repeats)
+        with _polygon_path(path):
+            wall, cpu = _median_time(lambda light=light, p=p, n=n: light.irradiance(p, n),
+                                     repeats)
         rate, rate_wall = count / cpu, count / wall
         floor = floor2 if dim == 2 else floor3
         try:
-            # A quick run skips the 30-digit references (tens of seconds of mpmath).
-            acc = _accuracy(light, kind, acc_count, references=not quick)
-            stress = _stress(light, kind, stress_count, references=not quick)
+            # A quick run skips the 30-digit references (tens of seconds of mpmath). The
+            # accuracy sets are small, so the path is forced for them.
+            with _polygon_path(path, force=True):
+                acc = _accuracy(light, kind, acc_count, references=not quick)
+                stress = _stress(light, kind, stress_count, references=not quick)
         except Exception as exc:  # noqa: BLE001 - report, keep the table
             acc = stress = f"failed: {type(exc).__name__}: {exc}"
         rows.append(f"| {label} | {rate_wall:.3g} | {rate:.3g} | {target:.3g} | "
                     f"{'yes' if rate_wall >= target else 'NO'} | {floor / rate_wall:.1f} | {acc} | "
                     f"{stress} |")
     return "\n".join(rows) + "\n"
+
+
+@contextlib.contextmanager
+def _polygon_path(compiled: bool | None, force: bool = False) -> Iterator[None]:
+    """Polygon and rectangle lights on the compiled path (True; from one receiver on if
+    ``force``), on the numpy path alone (False), or as configured (None)."""
+    if compiled is None:
+        yield
+        return
+    module = importlib.import_module("radiometry.lights.polygon")
+    saved = module.COMPILED_MIN_RECEIVERS
+    if not compiled:
+        module.COMPILED_MIN_RECEIVERS = 2**62
+    elif force:
+        module.COMPILED_MIN_RECEIVERS = 1
+    try:
+        yield
+    finally:
+        module.COMPILED_MIN_RECEIVERS = saved

@@ -85,10 +85,12 @@ WORKERS = max(1, min(os.cpu_count() or 1, 8))
 _pool: tuple[int, ThreadPoolExecutor] | None = None   # (pid that made it, pool)
 
 
-def run_in_blocks(count: int, block: Callable[[int, int], None]) -> None:
-    """Call ``block(start, stop)`` over [0, count) in up to WORKERS threads (CHUNK multiples)."""
+def run_in_blocks(count: int, block: Callable[[int, int], None],
+                  granularity: int = CHUNK) -> None:
+    """Call ``block(start, stop)`` over [0, count) in up to WORKERS threads (the bounds are
+    multiples of ``granularity``)."""
     global _pool
-    chunks = -(-count // CHUNK)
+    chunks = -(-count // granularity)
     workers = min(WORKERS, chunks // 2)
     if workers < 2:
         block(0, count)
@@ -96,7 +98,7 @@ def run_in_blocks(count: int, block: Callable[[int, int], None]) -> None:
     if _pool is None or _pool[0] != os.getpid():   # a forked child needs threads of its own
         _pool = (os.getpid(), ThreadPoolExecutor(max_workers=WORKERS,
                                                  thread_name_prefix="radiometry"))
-    per = -(-chunks // workers) * CHUNK
+    per = -(-chunks // workers) * granularity
     bounds = [(s, min(s + per, count)) for s in range(0, count, per)]
     for f in [_pool[1].submit(block, s, e) for s, e in bounds]:
         f.result()

@@ -61,6 +61,13 @@ inputs that are not exact the relative error can reach eps·r/|H|. Vertices must
 ``PLANARITY_RTOL`` × diameter of their mean plane; the contour sum uses their projections onto
 it, the quadrature and its heights the vertices as given.
 
+Compiled path. With the optional ``fast`` extra (numba) and at least ``COMPILED_MIN_RECEIVERS``
+receivers, the contour sums (frame change, clip, edge terms, amplification) are computed by a
+compiled kernel (:mod:`radiometry.lights._compiled`) with the same formulas in the same order,
+and only the receivers whose sum amplifies rounding beyond the limits above are redone by the
+numpy code (quadrature, near-plane rearrangement). The two paths agree to ~1e-15 and are tested
+against the same 30-digit references.
+
 References
 ----------
 Howell, J. R., Mengüç, M. P., Daun, K., Siegel, R. *Thermal Radiation Heat Transfer*, 7th ed.,
@@ -78,8 +85,9 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from radiometry.lights import _compiled
 from radiometry.lights.base import apply_spectrum, check_sides, spectrum
-from radiometry.lights.point import map_blocks
+from radiometry.lights.point import map_blocks, run_in_blocks
 from radiometry.vectors import as_points_normals, as_vector
 
 __all__ = ["PolygonLight", "RectLight", "PLANARITY_RTOL", "FAR_FIELD_RATIO"]
@@ -104,6 +112,12 @@ HEIGHT_AMPLIFICATION_LIMIT = 512.0
 #: interpreter lock held, stays small beside the work when two threads share the blocks (65536
 #: measured best, against 8192–262144) [1].
 _CHUNK = 65536
+#: Receivers from which the compiled contour (the ``fast`` extra) is used: below it its call
+#: overhead does not pay [1].
+COMPILED_MIN_RECEIVERS = 4096
+#: Receivers per block when the numpy path redoes those the compiled contour flags (16384
+#: measured best, against 4096–32768) [1].
+_REPAIR_BLOCK = 16384
 #: Triangles per block of the far-field quadrature (keeps (n, nodes) in cache) [1].
 _QUAD_BLOCK = 512
 
@@ -361,12 +375,53 @@ class _Loop:
         self.convex = bool(np.all(turn >= 0.0))
 
     def unit_irradiance(self, p: FloatArray, n: FloatArray, sides: str) -> FloatArray:
-        """Irradiance for Le = 1 at points p (N,3) with normals n (N,3), shape (N,)."""
+        """Irradiance for Le = 1 at points p (N,3) with normals n (N,3), shape (N,).
+
+        With the ``fast`` extra (numba) and at least ``COMPILED_MIN_RECEIVERS`` receivers, the
+        contour sums come from the compiled kernel and only the receivers it flags are redone
+        here (:meth:`_repair_rows`); otherwise all of it is numpy, block by block.
+        """
+        if _compiled.AVAILABLE and p.shape[0] >= COMPILED_MIN_RECEIVERS:
+            e, amp, far = _compiled.polygon_contour(
+                p, n, self.vx, self.vy, self.frame, self.centroid, sides, self.convex,
+                (FAR_FIELD_RATIO * self.radius) ** 2)
+            rows = np.flatnonzero(amp > np.where(far, FAR_AMPLIFICATION_LIMIT,
+                                                 AMPLIFICATION_LIMIT))
+            if rows.size:
+                e[rows] = self._repair_rows(p[rows], n[rows], amp[rows], e[rows])
+            return np.maximum(e, 0.0)
+
         def chunk(pb: FloatArray, nb: FloatArray) -> FloatArray:
             return self._chunk(to_frame(pb - self.centroid, self.frame),
                                to_frame(nb, self.frame), sides, pb, nb)
 
         return map_blocks(chunk, p, n, _CHUNK)
+
+    def _repair_rows(self, p: FloatArray, n: FloatArray, amp: FloatArray, e: FloatArray
+                     ) -> FloatArray:
+        """:meth:`_repair` for receivers flagged by the compiled contour (all of them active),
+        given its half-sums ``e`` and amplifications; in blocks of ``_REPAIR_BLOCK`` rows over
+        the threads (fixed blocks, so the result does not depend on the thread count)."""
+        out = e.copy()
+
+        def block(start: int, stop: int) -> None:
+            for i in range(start, stop, _REPAIR_BLOCK):
+                j = min(i + _REPAIR_BLOCK, stop)
+                pb, nb = p[i:j], n[i:j]
+                px, py, pz = to_frame(pb - self.centroid, self.frame)
+                nx, ny, nz = to_frame(nb, self.frame)
+                ax = self.vx[:, None] - px
+                ay = self.vy[:, None] - py
+                h = nx * ax + ny * ay - nz * pz
+                far = px * px + py * py + pz * pz >= (FAR_FIELD_RATIO * self.radius) ** 2
+                half = np.where(pz > 0.0, -0.5, 0.5)
+                eb = out[i:j].copy()
+                self._repair(np.arange(j - i), ax, ay, h, pz, nx, ny, nz, far, amp[i:j], eb,
+                             half, pb, nb)
+                out[i:j] = eb
+
+        run_in_blocks(p.shape[0], block, granularity=_REPAIR_BLOCK)
+        return out
 
     def _chunk(self, pl: FloatArray, nloc: FloatArray, sides: str, p: FloatArray,
                n: FloatArray) -> FloatArray:
@@ -402,44 +457,51 @@ class _Loop:
             val, mag = self._clipped_contour(_cols(ax, sel), _cols(ay, sel), _cols(h, sel), pz[sel],
                                              nx[sel], ny[sel], nz[sel])
             e[sel], amp[sel] = half[sel] * val, _amplification(val, mag)
-        # Where the contour's terms cancel too much: the quadrature, if its bound holds (far
-        # from the light, or a clipped piece small for its distance, e.g. a sliver); otherwise
-        # the contour sum rearranged for a receiver close to the light's plane.
         sel = np.flatnonzero(active & (amp > np.where(far, FAR_AMPLIFICATION_LIMIT,
                                                       AMPLIFICATION_LIMIT)))
         if sel.size:
-            # The clipped piece in the light's frame: its size and distance decide whether the
-            # quadrature's bound holds (rotation-invariant, so the world-frame piece agrees).
-            qx, qy = _clip2(_cols(ax, sel), _cols(ay, sel), _cols(h, sel))
-            sx, sy = qx - qx[0], qy - qy[0]
-            size2 = np.max(sx * sx + sy * sy, axis=0)
-            dist2 = qx[0] * qx[0] + qy[0] * qy[0] + pz[sel] * pz[sel]
-            # Half the diagonal of the piece's bounding box bounds the half-length of every
-            # chord of its fan triangles (they lie in its convex hull).
-            half2 = 0.25 * ((qx.max(axis=0) - qx.min(axis=0)) ** 2
-                            + (qy.max(axis=0) - qy.min(axis=0)) ** 2)
-            valid = (far[sel] | (dist2 >= _RULES[0][0] ** 2 * size2)
-                     | ((pz[sel] * pz[sel] >= _HEIGHT_RULES[0][0] ** 2 * half2)
-                        & (amp[sel] > HEIGHT_AMPLIFICATION_LIMIT)))
-            quad = sel[valid]
-            if quad.size:
-                val = self._quadrature(p[quad], n[quad], far[quad])
-                e[quad] = np.abs(pz[quad]) * val
-            # The rearranged sum is for receivers close to the light's plane: at a height above
-            # the piece's half-diagonal (where the amplification is <= HEIGHT_AMPLIFICATION_LIMIT,
-            # or the height rule would apply) it was measured to lower the amplification for
-            # only one row in six, and never below that limit's.
-            low = ~valid & (pz[sel] * pz[sel] < half2)
-            rest = sel[low]
-            if rest.size:
-                keep = np.flatnonzero(low)
-                qx, qy = _cols(qx, keep), _cols(qy, keep)
-                val, mag, ok = _near_plane_contour(qx, qy, pz[rest], nx[rest], ny[rest],
-                                                   nz[rest])
-                # Keep whichever form has the smaller sum of magnitudes (rounding estimate).
-                better = ok & (mag < amp[rest] * np.abs(e[rest] / half[rest]))
-                e[rest] = np.where(better, half[rest] * val, e[rest])
+            self._repair(sel, ax, ay, h, pz, nx, ny, nz, far, amp, e, half, p, n)
         return np.maximum(e, 0.0)
+
+    def _repair(self, sel, ax, ay, h, pz, nx, ny, nz, far, amp, e, half, p, n) -> None:
+        """Redo, in ``e``, the receivers ``sel`` whose contour sum amplifies rounding too much.
+
+        The quadrature, if its bound holds (far from the light, or a clipped piece small for
+        its distance, e.g. a sliver); otherwise the contour sum rearranged for a receiver close
+        to the light's plane. Arrays are those of :meth:`_chunk` (corner arrays (M, N), the
+        rest (N,)); ``e`` holds half × the contour sum (not yet clamped at 0).
+        """
+        # The clipped piece in the light's frame: its size and distance decide whether the
+        # quadrature's bound holds (rotation-invariant, so the world-frame piece agrees).
+        qx, qy = _clip2(_cols(ax, sel), _cols(ay, sel), _cols(h, sel))
+        sx, sy = qx - qx[0], qy - qy[0]
+        size2 = np.max(sx * sx + sy * sy, axis=0)
+        dist2 = qx[0] * qx[0] + qy[0] * qy[0] + pz[sel] * pz[sel]
+        # Half the diagonal of the piece's bounding box bounds the half-length of every
+        # chord of its fan triangles (they lie in its convex hull).
+        half2 = 0.25 * ((qx.max(axis=0) - qx.min(axis=0)) ** 2
+                        + (qy.max(axis=0) - qy.min(axis=0)) ** 2)
+        valid = (far[sel] | (dist2 >= _RULES[0][0] ** 2 * size2)
+                 | ((pz[sel] * pz[sel] >= _HEIGHT_RULES[0][0] ** 2 * half2)
+                    & (amp[sel] > HEIGHT_AMPLIFICATION_LIMIT)))
+        quad = sel[valid]
+        if quad.size:
+            val = self._quadrature(p[quad], n[quad], far[quad])
+            e[quad] = np.abs(pz[quad]) * val
+        # The rearranged sum is for receivers close to the light's plane: at a height above
+        # the piece's half-diagonal (where the amplification is <= HEIGHT_AMPLIFICATION_LIMIT,
+        # or the height rule would apply) it was measured to lower the amplification for
+        # only one row in six, and never below that limit's.
+        low = ~valid & (pz[sel] * pz[sel] < half2)
+        rest = sel[low]
+        if rest.size:
+            keep = np.flatnonzero(low)
+            qx, qy = _cols(qx, keep), _cols(qy, keep)
+            val, mag, ok = _near_plane_contour(qx, qy, pz[rest], nx[rest], ny[rest],
+                                               nz[rest])
+            # Keep whichever form has the smaller sum of magnitudes (rounding estimate).
+            better = ok & (mag < amp[rest] * np.abs(e[rest] / half[rest]))
+            e[rest] = np.where(better, half[rest] * val, e[rest])
 
     def _quadrature(self, p: FloatArray, n: FloatArray, far: FloatArray) -> FloatArray:
         """∫ h / |x − p|^4 dA over the polygon clipped to h >= 0, in world coordinates.
