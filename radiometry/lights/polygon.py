@@ -112,9 +112,10 @@ HEIGHT_AMPLIFICATION_LIMIT = 512.0
 #: interpreter lock held, stays small beside the work when two threads share the blocks (65536
 #: measured best, against 8192–262144) [1].
 _CHUNK = 65536
-#: Receivers from which the compiled contour (the ``fast`` extra) is used: below it its call
-#: overhead does not pay [1].
-COMPILED_MIN_RECEIVERS = 4096
+#: Receivers from which the compiled contour (the ``fast`` extra) is used. The first call in a
+#: process loads the kernel (~0.5 s from numba's cache, ~7 s to compile it the first time),
+#: which only large inputs repay; 10^6 receivers then take ~0.2 s instead of ~0.3 s [1].
+COMPILED_MIN_RECEIVERS = 262144
 #: Receivers per block when the numpy path redoes those the compiled contour flags (16384
 #: measured best, against 4096–32768) [1].
 _REPAIR_BLOCK = 16384

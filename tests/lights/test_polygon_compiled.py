@@ -29,11 +29,6 @@ def compiled(monkeypatch):
     monkeypatch.setattr(polygon_module, "COMPILED_MIN_RECEIVERS", 1)
 
 
-@pytest.fixture
-def numpy_only(monkeypatch):
-    monkeypatch.setattr(polygon_module, "COMPILED_MIN_RECEIVERS", 10**18)
-
-
 def _light(case):
     if "corner" in case:
         return RectLight(case["corner"], case["edge1"], case["edge2"], radiance=1.0,
