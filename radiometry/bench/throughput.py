@@ -291,8 +291,9 @@ def _compiled_note() -> str:
     """Which path the polygon and rectangle lights take here."""
     compiled = _try("radiometry.lights._compiled", "AVAILABLE")
     if compiled:
-        return ("compiled contour (the `fast` extra, numba) with the numpy path for the "
-                "receivers it flags; the rows marked *numpy only* are the same lights without it")
+        return ("compiled kernels of the same formulas (the `fast` extra, numba; for polygons "
+                "the numpy path redoes the receivers the kernel flags); the rows marked *numpy "
+                "only* are the same lights without it")
     return "numpy path (the `fast` extra, numba, is not installed)"
 
 
@@ -322,7 +323,7 @@ def run(quick: bool = False) -> str:
             "below 1e-14 relative); *stress*: receivers 1e-6·size from the emitting face "
             "(against 30-digit mpmath references of the defining integral where the source "
             "tree's tests/data is present, else near-singular quadrature) and 1e6·size away, "
-            "normals tilted up to 60°. Polygon and rectangle lights: "
+            "normals tilted up to 60°. Polygon, rectangle and disk lights: "
             f"{_compiled_note()}. Wall-clock rates on this shared virtual machine move by "
             "up to ±30% between runs minutes apart, the whole table together; the table is one "
             "run.", "",
@@ -334,9 +335,9 @@ def run(quick: bool = False) -> str:
     if compiled:
         # The same lights on the numpy path alone, for comparison.
         runs += [(f"{label} (numpy only)", kind, light, target, False)
-                 for label, kind, light, target, _ in runs if kind in ("rect", "polygon")]
+                 for label, kind, light, target, _ in runs if kind in _COMPILED_KINDS]
     for label, kind, light, target, path in runs:
-        if kind in ("rect", "polygon") and compiled:
+        if kind in _COMPILED_KINDS and compiled:
             path = True if path is None else path
         dim = getattr(light, "dim", 3)
         p, n = _receivers(count, dim, seed=1)
@@ -359,20 +360,26 @@ def run(quick: bool = False) -> str:
     return "\n".join(rows) + "\n"
 
 
+#: Light kinds with a compiled path (the ``fast`` extra).
+_COMPILED_KINDS = ("rect", "polygon", "disk")
+
+
 @contextlib.contextmanager
 def _polygon_path(compiled: bool | None, force: bool = False) -> Iterator[None]:
-    """Polygon and rectangle lights on the compiled path (True; from one receiver on if
+    """Polygon, rectangle and disk lights on the compiled path (True; from one receiver on if
     ``force``), on the numpy path alone (False), or as configured (None)."""
     if compiled is None:
         yield
         return
-    module = importlib.import_module("radiometry.lights.polygon")
-    saved = module.COMPILED_MIN_RECEIVERS
-    if not compiled:
-        module.COMPILED_MIN_RECEIVERS = 2**62
-    elif force:
-        module.COMPILED_MIN_RECEIVERS = 1
+    modules = [importlib.import_module(f"radiometry.lights.{m}") for m in ("polygon", "disk")]
+    saved = [m.COMPILED_MIN_RECEIVERS for m in modules]
+    for m in modules:
+        if not compiled:
+            m.COMPILED_MIN_RECEIVERS = 2**62
+        elif force:
+            m.COMPILED_MIN_RECEIVERS = 1
     try:
         yield
     finally:
-        module.COMPILED_MIN_RECEIVERS = saved
+        for m, value in zip(modules, saved, strict=True):
+            m.COMPILED_MIN_RECEIVERS = value

@@ -1,12 +1,13 @@
 """Compiled closed forms (the optional ``fast`` extra: numba).
 
-Lambert's contour sum for polygon lights, one receiver at a time in compiled code, with the
-same formulas, in the same order, as the numpy path in :mod:`radiometry.lights.polygon`
-(frame change, corner heights, Sutherland–Hodgman at the receiver's horizon with the chords of
-the horizon line, the edge term β n·unit(a × b)); it returns, per receiver, the contour's value
-and how much it amplifies its terms' rounding, so that the numpy path can redo exactly the
-receivers beyond its limits (quadrature or the near-plane rearrangement). Without numba
-installed, ``AVAILABLE`` is False and nothing here is used.
+Lambert's contour sum for polygon lights, and the disk light's vector form and segment contour,
+one receiver at a time in compiled code, with the same formulas, in the same order, as the numpy
+paths in :mod:`radiometry.lights.polygon` and :mod:`radiometry.lights.disk` (frame change,
+corner heights, Sutherland–Hodgman at the receiver's horizon with the chords of the horizon
+line, the edge term β n·unit(a × b)). Per receiver they return the closed form's value and how
+much it amplifies its terms' rounding (polygon) or whether the quadrature is needed (disk), so
+that the numpy path redoes exactly those receivers. Without numba installed, ``AVAILABLE`` is
+False and nothing here is used.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ try:  # an optional extra: the numpy path is the reference and works without it
 except ImportError:  # pragma: no cover - depends on the environment
     numba = None
 
-__all__ = ["AVAILABLE", "polygon_contour"]
+__all__ = ["AVAILABLE", "polygon_contour", "disk_contour"]
 
 AVAILABLE = numba is not None
 
@@ -131,9 +132,197 @@ def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, e, amp,
         far[k] = px * px + py * py + pz * pz >= far2
 
 
+def _disk_vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2):  # pragma: no cover - compiled
+    """(t1, t2) of E/(π Le) for a disk wholly above the receiver's plane; as disk._vector_form."""
+    rho = math.sqrt(rho2)
+    a = pz2 + rho2 + big_r * big_r
+    b = math.sqrt(pz2 + (rho - big_r) ** 2) * math.sqrt(pz2 + (rho + big_r) ** 2)
+    c = pz2 + rho2 - big_r * big_r
+    if c > 0.0:
+        f_par = 2.0 * big_r ** 2 * pz2 / (b * (b + abs(c)))
+    else:
+        f_par = (b - c) / (2.0 * b)
+    t1 = -nz * f_par
+    t2 = -2.0 * big_r ** 2 * pz * (nx * px + ny * py) / (b * (a + b))
+    return t1, t2
+
+
+def _disk_segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0,
+                          s_r):  # pragma: no cover - compiled
+    """(E, amplification) of the circular segment by its contour; as disk._segment_contour."""
+    k = 2.0 * big_r * rho
+    on_axis = rho == 0.0
+    cos_psi = 1.0 if on_axis else px / rho
+    sin_psi = 0.0 if on_axis else py / rho
+    psi = 0.0 if on_axis else math.atan2(py, px)
+    sin_a = math.sin(alpha)
+    cos_a = -h0 / s_r
+    theta1 = phi0 - alpha - psi
+    theta_m = phi0 - psi
+    amk = pz * pz + (rho - big_r) ** 2
+    s1 = math.sin(0.5 * theta1)
+    x_arg = amk * cos_a + 2.0 * k * math.sin(0.5 * (alpha + theta_m)) * s1
+    j_arc = 2.0 / b * math.atan2(b * sin_a, x_arg)
+    d1 = amk + 2.0 * k * s1 ** 2
+    ratio = 2.0 * math.sin(theta_m) * sin_a / d1
+    x = k * ratio
+    log_ratio = 1.0 if abs(x) < 1e-300 else math.log1p(x) / x
+    k_sin = ratio * log_ratio
+    h1 = 0.5 * theta1
+    h2 = 0.5 * theta1 + alpha
+    c1, c2, s2 = math.cos(h1), math.cos(h2), math.sin(h2)
+    sv = b / amk
+    re = (c1 * c2 + sv * sv * s1 * s2) * cos_a + sv * sin_a * sin_a
+    im1 = sin_a * 2.0 * (c1 * c2 - sv * s1 * s2) / (b + amk)
+    ang = math.atan2(k * im1, re)
+    dev = 2.0 * ang / k if k > 0.0 else 2.0 * im1 / re
+    k_cos = k * b * j_arc / (b * (a + b)) + dev
+    gx, gy = nx * pz - nz * px, ny * pz - nz * py
+    g_r = gx * cos_psi + gy * sin_psi
+    g_t = -gx * sin_psi + gy * cos_psi
+    n_rho = nx * cos_psi + ny * sin_psi
+    c0 = big_r * (nz * (big_r - rho) + n_rho * pz)
+    k_safe = k if k > 0.0 else 1.0
+    if 2.0 * k >= a:
+        arc = c0 * j_arc - big_r * g_r * (2.0 * alpha - amk * j_arc) / k_safe
+    else:
+        arc = nz * big_r ** 2 * j_arc + big_r * g_r * k_cos
+    arc = arc + big_r * g_t * k_sin
+    xa, ya = big_r * math.cos(phi0 + alpha) - px, big_r * math.sin(phi0 + alpha) - py
+    xb, yb = big_r * math.cos(phi0 - alpha) - px, big_r * math.sin(phi0 - alpha) - py
+    chord = _edge_term(xa, ya, xb, yb, xb - xa, yb - ya, pz, nx, ny, nz)
+    total = arc + chord
+    amp = (abs(arc) + abs(chord)) / abs(total) if total != 0.0 else math.inf
+    return -0.5 * total, amp
+
+
+def _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0, s_r, is_cut, t01, wt, xv,
+                     wv):  # pragma: no cover - compiled
+    """The θ–v product rule of disk._segment_quadrature_block for one receiver."""
+    nt = t01.size
+    nv = xv.size
+    m = nv // 2
+    first = m + nv % 2                      # the positive v nodes start here
+    sa, ca = math.sin(0.5 * alpha), math.cos(0.5 * alpha)
+    cp, sp = math.cos(phi0), math.sin(phi0)
+    q1_factor = 2.0 * (px * sp - py * cp)
+    total = 0.0
+    for i in range(nt):
+        half = 0.5 * alpha * t01[i]
+        sh, ch = math.sin(half), math.cos(half)
+        ct = 1.0 - 2.0 * sh * sh
+        st = 2.0 * sh * ch
+        if is_cut:
+            shm = math.sin(0.5 * alpha * t01[nt - 1 - i])     # the mirrored node's sin(θ/2)
+            hx = 2.0 * s_r * shm * (sa * ch + ca * sh)
+        else:
+            hx = h0 + s_r * ct
+        xc = big_r * ct * cp - px
+        yc = big_r * ct * sp - py
+        rs = big_r * st
+        q0 = xc * xc + yc * yc + pz * pz
+        q1 = rs * q1_factor
+        q2 = rs * rs
+        inner = 0.0
+        for j in range(first, nv):
+            v = xv[j]
+            sq = q2 * (v * v) + q0
+            t = q1 * v
+            plus = sq + t
+            minus = sq - t
+            inner += (1.0 / (plus * plus) + 1.0 / (minus * minus)) * wv[j]
+        if nv % 2:
+            inner += wv[m] / (q0 * q0)
+        total += hx * st * st * inner * wt[i]
+    return pz * big_r ** 2 * alpha * total
+
+
+def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour_limit,
+                  far_segment, tiers, t01s, wts, xvs, wvs, e):  # pragma: no cover - compiled
+    """Per receiver, disk._unit_irradiance: the vector form, or the segment's contour, or where
+    those cancel too much the θ–v quadrature (``tiers`` the lower distance ratios of the far
+    rules, whose nodes are entries 0 … of t01s, wts, xvs, wvs; the last entry is the small
+    segment's rule); e not yet clamped at 0."""
+    for k in numba.prange(p.shape[0]):
+        dx = p[k, 0] - center[0]
+        dy = p[k, 1] - center[1]
+        dz = p[k, 2] - center[2]
+        px = dx * frame[0, 0] + dy * frame[0, 1] + dz * frame[0, 2]
+        py = dx * frame[1, 0] + dy * frame[1, 1] + dz * frame[1, 2]
+        pz = dx * frame[2, 0] + dy * frame[2, 1] + dz * frame[2, 2]
+        nx = n[k, 0] * frame[0, 0] + n[k, 1] * frame[0, 1] + n[k, 2] * frame[0, 2]
+        ny = n[k, 0] * frame[1, 0] + n[k, 1] * frame[1, 1] + n[k, 2] * frame[1, 2]
+        nz = n[k, 0] * frame[2, 0] + n[k, 1] * frame[2, 1] + n[k, 2] * frame[2, 2]
+        e[k] = 0.0
+        if sides == 0:
+            emits = pz > 0.0
+        elif sides == 1:
+            emits = pz < 0.0
+        else:
+            emits = pz != 0.0
+        if not emits:
+            continue
+        if pz < 0.0:
+            nz = -nz
+        pz = abs(pz)
+        h0 = -(nx * px + ny * py + nz * pz)
+        s_r = big_r * math.hypot(nx, ny)
+        rho2 = px * px + py * py
+        pz2 = pz * pz
+        far = rho2 + pz2 >= far2
+        quad = False
+        cut = False
+        phi0 = 0.0
+        alpha = math.pi
+        if h0 >= s_r:
+            t1, t2 = _disk_vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2)
+            if far and abs(t1) + abs(t2) > cancellation * abs(t1 + t2):
+                quad = True
+                phi0 = math.atan2(ny, nx)
+            else:
+                e[k] = math.pi * (t1 + t2)
+        elif h0 > -s_r:
+            cut = True
+            al = math.atan2(math.sqrt(max((s_r - h0) * (s_r + h0), 0.0)), -h0)
+            ph = math.atan2(ny, nx)
+            rho = math.sqrt(rho2)
+            b = math.sqrt(pz2 + (rho - big_r) ** 2) * math.sqrt(pz2 + (rho + big_r) ** 2)
+            a = pz2 + rho2 + big_r * big_r
+            val, amp = _disk_segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, ph, al,
+                                             h0, s_r)
+            e[k] = val
+            half_chord = big_r * math.sin(al)
+            mx = big_r * math.cos(al) * math.cos(ph) - px
+            my = big_r * math.cos(al) * math.sin(ph) - py
+            small = al <= 0.5 * math.pi and (mx * mx + my * my + pz2
+                                             >= (far_segment * half_chord) ** 2)
+            quad = (far or small) and amp > contour_limit
+            phi0, alpha = ph, al
+        if not quad:
+            continue
+        if not far:
+            r = tiers.size                      # the small segment's rule
+        else:
+            ratio = math.sqrt(rho2 + pz2) / big_r
+            r = -1
+            for t in range(tiers.size):
+                if ratio >= tiers[t]:
+                    r = t
+            if r < 0:
+                continue
+        h0w = (n[k, 0] * (center[0] - p[k, 0]) + n[k, 1] * (center[1] - p[k, 1])
+               + n[k, 2] * (center[2] - p[k, 2]))
+        e[k] = _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0w, s_r, cut, t01s[r],
+                                wts[r], xvs[r], wvs[r])
+
+
 if AVAILABLE:
     _edge_term = numba.njit(cache=True, inline="always")(_edge_term)
     _polygon_contour = numba.njit(cache=True, parallel=True)(_polygon_contour)
+    _disk_vector_form = numba.njit(cache=True, inline="always")(_disk_vector_form)
+    _disk_segment_contour = numba.njit(cache=True, inline="always")(_disk_segment_contour)
+    _disk_quadrature = numba.njit(cache=True)(_disk_quadrature)
+    _disk_contour = numba.njit(cache=True, parallel=True)(_disk_contour)
 
 
 def polygon_contour(p: np.ndarray, n: np.ndarray, vx: np.ndarray, vy: np.ndarray,
@@ -146,3 +335,22 @@ def polygon_contour(p: np.ndarray, n: np.ndarray, vx: np.ndarray, vy: np.ndarray
     _polygon_contour(np.ascontiguousarray(p), np.ascontiguousarray(n), vx, vy, frame, centroid,
                      SIDES[sides], convex, far2, e, amp, far)
     return e, amp, far
+
+
+def disk_contour(p: np.ndarray, n: np.ndarray, center: np.ndarray, frame: np.ndarray,
+                 big_r: float, sides: str, far2: float, cancellation: float,
+                 contour_limit: float, far_segment: float, rules: list, small_rule: tuple
+                 ) -> np.ndarray:
+    """Unit irradiance of the disk (not yet clamped at 0) for receivers p, n (N, 3); ``rules``
+    the far-field tiers (lower ratio, θ nodes on [0, 1], θ weights, v nodes, v weights) and
+    ``small_rule`` the small segment's rule, as in :mod:`radiometry.lights.disk`."""
+    e = np.empty(p.shape[0])
+    every = [r[1:] for r in rules] + [small_rule]
+    tiers = np.array([r[0] for r in rules])
+    _disk_contour(np.ascontiguousarray(p), np.ascontiguousarray(n), center, frame, big_r,
+                  SIDES[sides], far2, cancellation, contour_limit, far_segment, tiers,
+                  tuple(np.ascontiguousarray(r[0]) for r in every),
+                  tuple(np.ascontiguousarray(r[1]) for r in every),
+                  tuple(np.ascontiguousarray(r[2]) for r in every),
+                  tuple(np.ascontiguousarray(r[3]) for r in every), e)
+    return e

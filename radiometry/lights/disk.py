@@ -56,6 +56,11 @@ in v (errors ≲ 9^(−20) and 14^(−16), ≈ 1e-19). Elsewhere
 receiver's plane and seen nearly edge-on keeps its amplification of rounding, up to ~1e3 in
 random scenes (measured: 2e-13 at 3R for a segment seen 0.06 rad above the horizon).
 
+Compiled path. With the optional ``fast`` extra (numba) and at least
+``COMPILED_MIN_RECEIVERS`` receivers (the polygon module's threshold), the same closed forms and
+quadrature rules run in compiled code (:mod:`radiometry.lights._compiled`), one receiver at a
+time; the two paths agree to ~1e-15 and are tested against the same 30-digit references.
+
 References
 ----------
 Howell, J. R. *A Catalog of Radiation Heat Transfer Configuration Factors*, 3rd ed., section B
@@ -73,9 +78,10 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from radiometry.lights import _compiled
 from radiometry.lights.base import apply_spectrum, check_sides, positive, spectrum
 from radiometry.lights.point import map_blocks
-from radiometry.lights.polygon import _edge_term, plane_frame, to_frame
+from radiometry.lights.polygon import COMPILED_MIN_RECEIVERS, _edge_term, plane_frame, to_frame
 from radiometry.vectors import as_points_normals, as_vector
 
 __all__ = ["DiskLight", "FAR_FIELD_RATIO", "CANCELLATION_LIMIT"]
@@ -200,6 +206,13 @@ class DiskLight:
                                     to_frame(pb - self.center, self._frame),
                                     to_frame(nb, self._frame), h0)
 
+        if _compiled.AVAILABLE and p.shape[0] >= COMPILED_MIN_RECEIVERS:
+            # The same closed forms and quadrature rules, compiled (the ``fast`` extra).
+            e = _compiled.disk_contour(
+                p, n, self.center, self._frame, float(self.radius), self.sides,
+                (FAR_FIELD_RATIO * self.radius) ** 2, CANCELLATION_LIMIT,
+                CONTOUR_AMPLIFICATION_LIMIT, FAR_SEGMENT_RATIO, _RULES, _SMALL_SEGMENT_RULE)
+            return apply_spectrum(np.maximum(e, 0.0), self._spectrum)
         e = map_blocks(chunk, p, n, _CHUNK)
         return apply_spectrum(e, self._spectrum)
 
