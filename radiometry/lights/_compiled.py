@@ -39,6 +39,30 @@ def _edge_term(ax, ay, bx, by, ex, ey, pz, nx, ny, nz):  # pragma: no cover - co
     return beta * ((pz * (nx * ey - ny * ex) + nz * cz) / cn)
 
 
+def _local(p, n, k, origin, frame):  # pragma: no cover - compiled
+    """Receiver k's point relative to ``origin`` and its normal in the light's frame, as
+    polygon.to_frame (same products, same order)."""
+    dx = p[k, 0] - origin[0]
+    dy = p[k, 1] - origin[1]
+    dz = p[k, 2] - origin[2]
+    px = dx * frame[0, 0] + dy * frame[0, 1] + dz * frame[0, 2]
+    py = dx * frame[1, 0] + dy * frame[1, 1] + dz * frame[1, 2]
+    pz = dx * frame[2, 0] + dy * frame[2, 1] + dz * frame[2, 2]
+    nx = n[k, 0] * frame[0, 0] + n[k, 1] * frame[0, 1] + n[k, 2] * frame[0, 2]
+    ny = n[k, 0] * frame[1, 0] + n[k, 1] * frame[1, 1] + n[k, 2] * frame[1, 2]
+    nz = n[k, 0] * frame[2, 0] + n[k, 1] * frame[2, 1] + n[k, 2] * frame[2, 2]
+    return px, py, pz, nx, ny, nz
+
+
+def _emits(sides, pz):  # pragma: no cover - compiled
+    """Whether the light's emitting side (``SIDES`` code) faces a receiver at height pz."""
+    if sides == 0:
+        return pz > 0.0
+    if sides == 1:
+        return pz < 0.0
+    return pz != 0.0
+
+
 def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, e, amp,
                      far):  # pragma: no cover - compiled
     """For every receiver: e = (−½ or ½)·contour sum (0 where nothing emits towards it), the
@@ -46,25 +70,11 @@ def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, e, amp,
     farther than the far-field radius (far2 its square)."""
     m = vx.size
     for k in numba.prange(p.shape[0]):
-        dx = p[k, 0] - centroid[0]
-        dy = p[k, 1] - centroid[1]
-        dz = p[k, 2] - centroid[2]
-        px = dx * frame[0, 0] + dy * frame[0, 1] + dz * frame[0, 2]
-        py = dx * frame[1, 0] + dy * frame[1, 1] + dz * frame[1, 2]
-        pz = dx * frame[2, 0] + dy * frame[2, 1] + dz * frame[2, 2]
-        nx = n[k, 0] * frame[0, 0] + n[k, 1] * frame[0, 1] + n[k, 2] * frame[0, 2]
-        ny = n[k, 0] * frame[1, 0] + n[k, 1] * frame[1, 1] + n[k, 2] * frame[1, 2]
-        nz = n[k, 0] * frame[2, 0] + n[k, 1] * frame[2, 1] + n[k, 2] * frame[2, 2]
+        px, py, pz, nx, ny, nz = _local(p, n, k, centroid, frame)
         e[k] = 0.0
         amp[k] = 0.0
         far[k] = False
-        if sides == 0:
-            emits = pz > 0.0
-        elif sides == 1:
-            emits = pz < 0.0
-        else:
-            emits = pz != 0.0
-        if not emits:
+        if not _emits(sides, pz):
             continue
         hmin = math.inf
         hmax = -math.inf
@@ -244,23 +254,9 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
     rules, whose nodes are entries 0 … of t01s, wts, xvs, wvs; the last entry is the small
     segment's rule); e not yet clamped at 0."""
     for k in numba.prange(p.shape[0]):
-        dx = p[k, 0] - center[0]
-        dy = p[k, 1] - center[1]
-        dz = p[k, 2] - center[2]
-        px = dx * frame[0, 0] + dy * frame[0, 1] + dz * frame[0, 2]
-        py = dx * frame[1, 0] + dy * frame[1, 1] + dz * frame[1, 2]
-        pz = dx * frame[2, 0] + dy * frame[2, 1] + dz * frame[2, 2]
-        nx = n[k, 0] * frame[0, 0] + n[k, 1] * frame[0, 1] + n[k, 2] * frame[0, 2]
-        ny = n[k, 0] * frame[1, 0] + n[k, 1] * frame[1, 1] + n[k, 2] * frame[1, 2]
-        nz = n[k, 0] * frame[2, 0] + n[k, 1] * frame[2, 1] + n[k, 2] * frame[2, 2]
+        px, py, pz, nx, ny, nz = _local(p, n, k, center, frame)
         e[k] = 0.0
-        if sides == 0:
-            emits = pz > 0.0
-        elif sides == 1:
-            emits = pz < 0.0
-        else:
-            emits = pz != 0.0
-        if not emits:
+        if not _emits(sides, pz):
             continue
         if pz < 0.0:
             nz = -nz
@@ -318,6 +314,8 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
 
 if AVAILABLE:
     _edge_term = numba.njit(cache=True, inline="always")(_edge_term)
+    _local = numba.njit(cache=True, inline="always")(_local)
+    _emits = numba.njit(cache=True, inline="always")(_emits)
     _polygon_contour = numba.njit(cache=True, parallel=True)(_polygon_contour)
     _disk_vector_form = numba.njit(cache=True, inline="always")(_disk_vector_form)
     _disk_segment_contour = numba.njit(cache=True, inline="always")(_disk_segment_contour)

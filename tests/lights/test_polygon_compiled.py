@@ -69,15 +69,20 @@ def test_compiled_contour_agrees_with_the_numpy_path(monkeypatch, name):
     p = rng.uniform(-2.5, 2.5, size=(30000, 3))
     n = rng.normal(size=p.shape)
     n /= np.linalg.norm(n, axis=1)[:, None]
-    monkeypatch.setattr(polygon_module, "COMPILED_MIN_RECEIVERS", 1)
+    # Both sums amplify their terms' rounding by at most the limits before the numpy path
+    # takes over, so they agree to a few hundred ulps of the larger terms.
+    _assert_paths_agree(monkeypatch, polygon_module, light, p, n, lit_at_least=3000)
+
+
+def _assert_paths_agree(monkeypatch, module, light, p, n, lit_at_least):
+    """The compiled and the numpy path give the same zeros and agree to 1e-13 elsewhere."""
+    monkeypatch.setattr(module, "COMPILED_MIN_RECEIVERS", 1)
     fast = light.irradiance(p, n)
-    monkeypatch.setattr(polygon_module, "COMPILED_MIN_RECEIVERS", 10**18)
+    monkeypatch.setattr(module, "COMPILED_MIN_RECEIVERS", 10**18)
     slow = light.irradiance(p, n)
     np.testing.assert_array_equal(fast > 0.0, slow > 0.0)
     lit = slow > 0.0
-    assert lit.sum() > 3000
-    # Both sums amplify their terms' rounding by at most the limits before the numpy path
-    # takes over, so they agree to a few hundred ulps of the larger terms.
+    assert lit.sum() > lit_at_least
     rel = np.abs(fast[lit] - slow[lit]) / slow[lit]
     assert rel.max() <= 1e-13
 
@@ -119,15 +124,7 @@ def test_compiled_disk_agrees_with_the_numpy_path(monkeypatch, name):
     p[:3000] *= 4.0                             # some far receivers: the quadrature's tiers
     n = rng.normal(size=p.shape)
     n /= np.linalg.norm(n, axis=1)[:, None]
-    monkeypatch.setattr(disk_module, "COMPILED_MIN_RECEIVERS", 1)
-    fast = light.irradiance(p, n)
-    monkeypatch.setattr(disk_module, "COMPILED_MIN_RECEIVERS", 10**18)
-    slow = light.irradiance(p, n)
-    np.testing.assert_array_equal(fast > 0.0, slow > 0.0)
-    lit = slow > 0.0
-    assert lit.sum() > 3000
-    rel = np.abs(fast[lit] - slow[lit]) / slow[lit]
-    assert rel.max() <= 1e-13
+    _assert_paths_agree(monkeypatch, disk_module, light, p, n, lit_at_least=3000)
 
 
 def test_compiled_disk_agrees_with_the_numpy_path_next_to_the_rim(monkeypatch):
@@ -141,11 +138,4 @@ def test_compiled_disk_agrees_with_the_numpy_path_next_to_the_rim(monkeypatch):
     n = rng.normal(size=p.shape)
     n[:, 2] = -np.abs(n[:, 2]) * 0.3
     n /= np.linalg.norm(n, axis=1)[:, None]
-    monkeypatch.setattr(disk_module, "COMPILED_MIN_RECEIVERS", 1)
-    fast = light.irradiance(p, n)
-    monkeypatch.setattr(disk_module, "COMPILED_MIN_RECEIVERS", 10**18)
-    slow = light.irradiance(p, n)
-    lit = slow > 0.0
-    assert lit.sum() > 5000
-    rel = np.abs(fast[lit] - slow[lit]) / slow[lit]
-    assert rel.max() <= 1e-13
+    _assert_paths_agree(monkeypatch, disk_module, light, p, n, lit_at_least=5000)
