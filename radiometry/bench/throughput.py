@@ -341,7 +341,7 @@ def run(quick: bool = False) -> str:
             path = True if path is None else path
         dim = getattr(light, "dim", 3)
         p, n = _receivers(count, dim, seed=1)
-        with _polygon_path(path):
+        with _compiled_path(path):
             wall, cpu = _median_time(lambda light=light, p=p, n=n: light.irradiance(p, n),
                                      repeats)
         rate, rate_wall = count / cpu, count / wall
@@ -349,7 +349,7 @@ def run(quick: bool = False) -> str:
         try:
             # A quick run skips the 30-digit references (tens of seconds of mpmath). The
             # accuracy sets are small, so the path is forced for them.
-            with _polygon_path(path, force=True):
+            with _compiled_path(path, force=True):
                 acc = _accuracy(light, kind, acc_count, references=not quick)
                 stress = _stress(light, kind, stress_count, references=not quick)
         except Exception as exc:  # noqa: BLE001 - report, keep the table
@@ -365,21 +365,19 @@ _COMPILED_KINDS = ("rect", "polygon", "disk")
 
 
 @contextlib.contextmanager
-def _polygon_path(compiled: bool | None, force: bool = False) -> Iterator[None]:
+def _compiled_path(compiled: bool | None, force: bool = False) -> Iterator[None]:
     """Polygon, rectangle and disk lights on the compiled path (True; from one receiver on if
     ``force``), on the numpy path alone (False), or as configured (None)."""
     if compiled is None:
         yield
         return
-    modules = [importlib.import_module(f"radiometry.lights.{m}") for m in ("polygon", "disk")]
-    saved = [m.COMPILED_MIN_RECEIVERS for m in modules]
-    for m in modules:
-        if not compiled:
-            m.COMPILED_MIN_RECEIVERS = 2**62
-        elif force:
-            m.COMPILED_MIN_RECEIVERS = 1
+    module = importlib.import_module("radiometry.lights._compiled")
+    saved = module.MIN_RECEIVERS
+    if not compiled:
+        module.MIN_RECEIVERS = 2**62
+    elif force:
+        module.MIN_RECEIVERS = 1
     try:
         yield
     finally:
-        for m, value in zip(modules, saved, strict=True):
-            m.COMPILED_MIN_RECEIVERS = value
+        module.MIN_RECEIVERS = saved

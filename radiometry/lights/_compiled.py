@@ -21,12 +21,23 @@ try:  # an optional extra: the numpy path is the reference and works without it
 except ImportError:  # pragma: no cover - depends on the environment
     numba = None
 
-__all__ = ["AVAILABLE", "polygon_contour", "disk_contour"]
+__all__ = ["AVAILABLE", "MIN_RECEIVERS", "enabled", "polygon_contour", "disk_contour"]
 
 AVAILABLE = numba is not None
 
+#: Receivers from which the compiled kernels are used. The first call in a process loads them
+#: (~0.5 s from numba's cache, ~7 s to compile them the first time), which only large inputs
+#: repay; 10^6 receivers then take 0.2 s instead of 0.3 s (polygons) or 0.12 s instead of
+#: 0.3 s (disk) [1].
+MIN_RECEIVERS = 262144
+
 #: sides → code for the kernel.
 SIDES = {"front": 0, "back": 1, "both": 2}
+
+
+def enabled(count: int) -> bool:
+    """Whether ``count`` receivers are evaluated by the compiled kernels."""
+    return AVAILABLE and count >= MIN_RECEIVERS
 
 
 def _edge_term(ax, ay, bx, by, ex, ey, pz, nx, ny, nz):  # pragma: no cover - compiled

@@ -57,7 +57,7 @@ receiver's plane and seen nearly edge-on keeps its amplification of rounding, up
 random scenes (measured: 2e-13 at 3R for a segment seen 0.06 rad above the horizon).
 
 Compiled path. With the optional ``fast`` extra (numba) and at least
-``COMPILED_MIN_RECEIVERS`` receivers (the polygon module's threshold), the same closed forms and
+``_compiled.MIN_RECEIVERS`` receivers, the same closed forms and
 quadrature rules run in compiled code (:mod:`radiometry.lights._compiled`), one receiver at a
 time; the two paths agree to ~1e-15 and are tested against the same 30-digit references.
 
@@ -81,7 +81,7 @@ from numpy.typing import ArrayLike, NDArray
 from radiometry.lights import _compiled
 from radiometry.lights.base import apply_spectrum, check_sides, positive, spectrum
 from radiometry.lights.point import map_blocks
-from radiometry.lights.polygon import COMPILED_MIN_RECEIVERS, _edge_term, plane_frame, to_frame
+from radiometry.lights.polygon import _edge_term, plane_frame, to_frame
 from radiometry.vectors import as_points_normals, as_vector
 
 __all__ = ["DiskLight", "FAR_FIELD_RATIO", "CANCELLATION_LIMIT"]
@@ -199,6 +199,14 @@ class DiskLight:
         Exactly 0 behind the receiver, in the disk's plane and on its non-emitting side.
         """
         p, n = as_points_normals(points, normals, dim=3)
+        if _compiled.enabled(p.shape[0]):
+            # The same closed forms and quadrature rules, compiled (the ``fast`` extra).
+            e = _compiled.disk_contour(
+                p, n, self.center, self._frame, float(self.radius), self.sides,
+                (FAR_FIELD_RATIO * self.radius) ** 2, CANCELLATION_LIMIT,
+                CONTOUR_AMPLIFICATION_LIMIT, FAR_SEGMENT_RATIO, _RULES, _SMALL_SEGMENT_RULE)
+            return apply_spectrum(np.maximum(e, 0.0), self._spectrum)
+
         def chunk(pb: FloatArray, nb: FloatArray) -> FloatArray:
             # Height of the centre above each receiver's plane, from world coordinates.
             h0 = np.einsum("ij,ij->i", nb, self.center - pb)
@@ -206,13 +214,6 @@ class DiskLight:
                                     to_frame(pb - self.center, self._frame),
                                     to_frame(nb, self._frame), h0)
 
-        if _compiled.AVAILABLE and p.shape[0] >= COMPILED_MIN_RECEIVERS:
-            # The same closed forms and quadrature rules, compiled (the ``fast`` extra).
-            e = _compiled.disk_contour(
-                p, n, self.center, self._frame, float(self.radius), self.sides,
-                (FAR_FIELD_RATIO * self.radius) ** 2, CANCELLATION_LIMIT,
-                CONTOUR_AMPLIFICATION_LIMIT, FAR_SEGMENT_RATIO, _RULES, _SMALL_SEGMENT_RULE)
-            return apply_spectrum(np.maximum(e, 0.0), self._spectrum)
         e = map_blocks(chunk, p, n, _CHUNK)
         return apply_spectrum(e, self._spectrum)
 

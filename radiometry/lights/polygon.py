@@ -61,12 +61,12 @@ inputs that are not exact the relative error can reach eps·r/|H|. Vertices must
 ``PLANARITY_RTOL`` × diameter of their mean plane; the contour sum uses their projections onto
 it, the quadrature and its heights the vertices as given.
 
-Compiled path. With the optional ``fast`` extra (numba) and at least ``COMPILED_MIN_RECEIVERS``
-receivers, the contour sums (frame change, clip, edge terms, amplification) are computed by a
-compiled kernel (:mod:`radiometry.lights._compiled`) with the same formulas in the same order,
-and only the receivers whose sum amplifies rounding beyond the limits above are redone by the
-numpy code (quadrature, near-plane rearrangement). The two paths agree to ~1e-15 and are tested
-against the same 30-digit references.
+Compiled path. With the optional ``fast`` extra (numba) and at least
+``_compiled.MIN_RECEIVERS`` receivers, the contour sums (frame change, clip, edge terms,
+amplification) are computed by a compiled kernel (:mod:`radiometry.lights._compiled`) with the
+same formulas in the same order, and only the receivers whose sum amplifies rounding beyond the
+limits above are redone by the numpy code (quadrature, near-plane rearrangement). The two paths
+agree to ~1e-15 and are tested against the same 30-digit references.
 
 References
 ----------
@@ -112,10 +112,6 @@ HEIGHT_AMPLIFICATION_LIMIT = 512.0
 #: interpreter lock held, stays small beside the work when two threads share the blocks (65536
 #: measured best, against 8192–262144) [1].
 _CHUNK = 65536
-#: Receivers from which the compiled contour (the ``fast`` extra) is used. The first call in a
-#: process loads the kernel (~0.5 s from numba's cache, ~7 s to compile it the first time),
-#: which only large inputs repay; 10^6 receivers then take ~0.2 s instead of ~0.3 s [1].
-COMPILED_MIN_RECEIVERS = 262144
 #: Receivers per block when the numpy path redoes those the compiled contour flags (16384
 #: measured best, against 4096–32768) [1].
 _REPAIR_BLOCK = 16384
@@ -378,51 +374,52 @@ class _Loop:
     def unit_irradiance(self, p: FloatArray, n: FloatArray, sides: str) -> FloatArray:
         """Irradiance for Le = 1 at points p (N,3) with normals n (N,3), shape (N,).
 
-        With the ``fast`` extra (numba) and at least ``COMPILED_MIN_RECEIVERS`` receivers, the
+        With the ``fast`` extra (numba) and at least ``_compiled.MIN_RECEIVERS`` receivers, the
         contour sums come from the compiled kernel and only the receivers it flags are redone
         here (:meth:`_repair_rows`); otherwise all of it is numpy, block by block.
         """
-        if _compiled.AVAILABLE and p.shape[0] >= COMPILED_MIN_RECEIVERS:
+        if _compiled.enabled(p.shape[0]):
             e, amp, far = _compiled.polygon_contour(
                 p, n, self.vx, self.vy, self.frame, self.centroid, sides, self.convex,
                 (FAR_FIELD_RATIO * self.radius) ** 2)
-            rows = np.flatnonzero(amp > np.where(far, FAR_AMPLIFICATION_LIMIT,
-                                                 AMPLIFICATION_LIMIT))
+            rows = np.flatnonzero(_flagged(amp, far))
             if rows.size:
-                e[rows] = self._repair_rows(p[rows], n[rows], amp[rows], e[rows])
+                e[rows] = self._repair_rows(p[rows], n[rows], amp[rows], far[rows], e[rows])
             return np.maximum(e, 0.0)
 
         def chunk(pb: FloatArray, nb: FloatArray) -> FloatArray:
-            return self._chunk(to_frame(pb - self.centroid, self.frame),
-                               to_frame(nb, self.frame), sides, pb, nb)
+            return self._chunk(*self._local(pb, nb), sides, pb, nb)
 
         return map_blocks(chunk, p, n, _CHUNK)
 
-    def _repair_rows(self, p: FloatArray, n: FloatArray, amp: FloatArray, e: FloatArray
-                     ) -> FloatArray:
+    def _repair_rows(self, p: FloatArray, n: FloatArray, amp: FloatArray, far: NDArray[np.bool_],
+                     e: FloatArray) -> FloatArray:
         """:meth:`_repair` for receivers flagged by the compiled contour (all of them active),
-        given its half-sums ``e`` and amplifications; in blocks of ``_REPAIR_BLOCK`` rows over
-        the threads (fixed blocks, so the result does not depend on the thread count)."""
-        out = e.copy()
-
+        given its half-sums ``e`` (modified and returned), amplifications and far flags; in
+        blocks of ``_REPAIR_BLOCK`` rows over the threads (fixed blocks, so the result does not
+        depend on the thread count)."""
         def block(start: int, stop: int) -> None:
             for i in range(start, stop, _REPAIR_BLOCK):
                 j = min(i + _REPAIR_BLOCK, stop)
                 pb, nb = p[i:j], n[i:j]
-                px, py, pz = to_frame(pb - self.centroid, self.frame)
-                nx, ny, nz = to_frame(nb, self.frame)
-                ax = self.vx[:, None] - px
-                ay = self.vy[:, None] - py
-                h = nx * ax + ny * ay - nz * pz
-                far = px * px + py * py + pz * pz >= (FAR_FIELD_RATIO * self.radius) ** 2
-                half = np.where(pz > 0.0, -0.5, 0.5)
-                eb = out[i:j].copy()
-                self._repair(np.arange(j - i), ax, ay, h, pz, nx, ny, nz, far, amp[i:j], eb,
-                             half, pb, nb)
-                out[i:j] = eb
+                (px, py, pz), (nx, ny, nz) = self._local(pb, nb)
+                ax, ay, h = self._corners(px, py, pz, nx, ny, nz)
+                self._repair(np.arange(j - i), ax, ay, h, pz, nx, ny, nz, far[i:j], amp[i:j],
+                             e[i:j], _half(pz), pb, nb)
 
         run_in_blocks(p.shape[0], block, granularity=_REPAIR_BLOCK)
-        return out
+        return e
+
+    def _local(self, p: FloatArray, n: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Points relative to the centroid and normals, in the light's frame, each (3, N)."""
+        return to_frame(p - self.centroid, self.frame), to_frame(n, self.frame)
+
+    def _corners(self, px, py, pz, nx, ny, nz) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Foot of each receiver → corner (ax, ay) and the corners' heights above the
+        receiver's plane, each (M, N) [m]."""
+        ax = self.vx[:, None] - px
+        ay = self.vy[:, None] - py
+        return ax, ay, nx * ax + ny * ay - nz * pz
 
     def _chunk(self, pl: FloatArray, nloc: FloatArray, sides: str, p: FloatArray,
                n: FloatArray) -> FloatArray:
@@ -434,15 +431,11 @@ class _Loop:
             emits = pz < 0.0
         else:
             emits = pz != 0.0
-        ax = self.vx[:, None] - px               # (M, N) foot of the receiver → corner [m]
-        ay = self.vy[:, None] - py
-        h = nx * ax + ny * ay - nz * pz          # corner heights above the receiver's plane [m]
+        ax, ay, h = self._corners(px, py, pz, nx, ny, nz)
         hmin, hmax = h.min(axis=0), h.max(axis=0)
         active = emits & (hmax > 0.0)
         far = px * px + py * py + pz * pz >= (FAR_FIELD_RATIO * self.radius) ** 2
-        # Seen from the front the corners turn counter-clockwise about +z, so the contour sum is
-        # negative there and positive from the back.
-        half = np.where(pz > 0.0, -0.5, 0.5)
+        half = _half(pz)
         e = np.zeros(px.shape[0])
         amp = np.ones(px.shape[0])              # rounding amplification of the contour sum
         sel = np.flatnonzero(active & (hmin >= 0.0))
@@ -458,8 +451,7 @@ class _Loop:
             val, mag = self._clipped_contour(_cols(ax, sel), _cols(ay, sel), _cols(h, sel), pz[sel],
                                              nx[sel], ny[sel], nz[sel])
             e[sel], amp[sel] = half[sel] * val, _amplification(val, mag)
-        sel = np.flatnonzero(active & (amp > np.where(far, FAR_AMPLIFICATION_LIMIT,
-                                                      AMPLIFICATION_LIMIT)))
+        sel = np.flatnonzero(active & _flagged(amp, far))
         if sel.size:
             self._repair(sel, ax, ay, h, pz, nx, ny, nz, far, amp, e, half, p, n)
         return np.maximum(e, 0.0)
@@ -641,6 +633,17 @@ class _Loop:
         total += term
         mag += np.abs(term)
         return total, mag
+
+
+def _half(pz: FloatArray) -> FloatArray:
+    """∓½, the contour sum's factor: seen from the front the corners turn counter-clockwise
+    about +z, so the sum is negative there and positive from the back."""
+    return np.where(pz > 0.0, -0.5, 0.5)
+
+
+def _flagged(amp: FloatArray, far: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """Whether a contour sum amplifies its terms' rounding beyond the limit for its distance."""
+    return amp > np.where(far, FAR_AMPLIFICATION_LIMIT, AMPLIFICATION_LIMIT)
 
 
 def _cols(a: FloatArray, idx: NDArray[np.intp]) -> FloatArray:

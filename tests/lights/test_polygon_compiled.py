@@ -1,7 +1,7 @@
 """The compiled closed forms of polygon, rectangle and disk lights (the ``fast`` extra)
 against the same 30-digit references as the numpy path, and against the numpy path itself.
 
-The compiled kernels are used from ``COMPILED_MIN_RECEIVERS`` receivers on; here that threshold
+The compiled kernels are used from ``_compiled.MIN_RECEIVERS`` receivers on; here that threshold
 is lowered to 1 so that every reference configuration goes through them.
 """
 
@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import radiometry.lights.disk as disk_module
 import radiometry.lights.polygon as polygon_module
 from radiometry.lights import _compiled
 from radiometry.lights.disk import DiskLight
@@ -29,8 +28,7 @@ DISK = json.loads((DATA / "disk_reference.json").read_text())
 
 @pytest.fixture
 def compiled(monkeypatch):
-    monkeypatch.setattr(polygon_module, "COMPILED_MIN_RECEIVERS", 1)
-    monkeypatch.setattr(disk_module, "COMPILED_MIN_RECEIVERS", 1)
+    monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 1)
 
 
 def _light(case):
@@ -71,14 +69,14 @@ def test_compiled_contour_agrees_with_the_numpy_path(monkeypatch, name):
     n /= np.linalg.norm(n, axis=1)[:, None]
     # Both sums amplify their terms' rounding by at most the limits before the numpy path
     # takes over, so they agree to a few hundred ulps of the larger terms.
-    _assert_paths_agree(monkeypatch, polygon_module, light, p, n, lit_at_least=3000)
+    _assert_paths_agree(monkeypatch, light, p, n, lit_at_least=3000)
 
 
-def _assert_paths_agree(monkeypatch, module, light, p, n, lit_at_least):
+def _assert_paths_agree(monkeypatch, light, p, n, lit_at_least):
     """The compiled and the numpy path give the same zeros and agree to 1e-13 elsewhere."""
-    monkeypatch.setattr(module, "COMPILED_MIN_RECEIVERS", 1)
+    monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 1)
     fast = light.irradiance(p, n)
-    monkeypatch.setattr(module, "COMPILED_MIN_RECEIVERS", 10**18)
+    monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 10**18)
     slow = light.irradiance(p, n)
     np.testing.assert_array_equal(fast > 0.0, slow > 0.0)
     lit = slow > 0.0
@@ -124,7 +122,7 @@ def test_compiled_disk_agrees_with_the_numpy_path(monkeypatch, name):
     p[:3000] *= 4.0                             # some far receivers: the quadrature's tiers
     n = rng.normal(size=p.shape)
     n /= np.linalg.norm(n, axis=1)[:, None]
-    _assert_paths_agree(monkeypatch, disk_module, light, p, n, lit_at_least=3000)
+    _assert_paths_agree(monkeypatch, light, p, n, lit_at_least=3000)
 
 
 def test_compiled_disk_agrees_with_the_numpy_path_next_to_the_rim(monkeypatch):
@@ -138,4 +136,4 @@ def test_compiled_disk_agrees_with_the_numpy_path_next_to_the_rim(monkeypatch):
     n = rng.normal(size=p.shape)
     n[:, 2] = -np.abs(n[:, 2]) * 0.3
     n /= np.linalg.norm(n, axis=1)[:, None]
-    _assert_paths_agree(monkeypatch, disk_module, light, p, n, lit_at_least=5000)
+    _assert_paths_agree(monkeypatch, light, p, n, lit_at_least=5000)
