@@ -266,7 +266,7 @@ def _reference_function(light: Any, kind: str) -> Callable[[list, list], Any] | 
                                                 pi, ni)
         elif kind == "disk":
             def ref(pi, ni):
-                return ref_pd.disk_reference(list(light.center), list(light.normal),
+                return ref_pd.disk_reference(list(light.center), list(light._given_normal),
                                              float(light.radius), light.sides, pi, ni)
         elif kind == "line":
             import generate_line_reference as ref_line

@@ -259,14 +259,17 @@ def _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0, s_r, is_cut, t01, wt, x
 
 
 def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour_limit,
-                  far_segment, tiers, t01s, wts, xvs, wvs, e):  # pragma: no cover - compiled
+                  far_segment, sliver, tiers, t01s, wts, xvs, wvs, e,
+                  redo):  # pragma: no cover - compiled
     """Per receiver, disk._unit_irradiance: the vector form, or the segment's contour, or where
     those cancel too much the θ–v quadrature (``tiers`` the lower distance ratios of the far
     rules, whose nodes are entries 0 … of t01s, wts, xvs, wvs; the last entry is the small
-    segment's rule); e not yet clamped at 0."""
+    segment's rule); e not yet clamped at 0. A sliver (gap < sliver·s_R) is left to the numpy
+    path, which recomputes its gap in double-double: redo is True there."""
     for k in numba.prange(p.shape[0]):
         px, py, pz, nx, ny, nz = _local(p, n, k, center, frame)
         e[k] = 0.0
+        redo[k] = False
         if not _emits(sides, pz):
             continue
         if pz < 0.0:
@@ -289,6 +292,9 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
             else:
                 e[k] = math.pi * (t1 + t2)
         elif h0 > -s_r:
+            if s_r + h0 < sliver * s_r:
+                redo[k] = True
+                continue
             cut = True
             al = math.atan2(math.sqrt(max((s_r - h0) * (s_r + h0), 0.0)), -h0)
             ph = math.atan2(ny, nx)
@@ -348,18 +354,20 @@ def polygon_contour(p: np.ndarray, n: np.ndarray, vx: np.ndarray, vy: np.ndarray
 
 def disk_contour(p: np.ndarray, n: np.ndarray, center: np.ndarray, frame: np.ndarray,
                  big_r: float, sides: str, far2: float, cancellation: float,
-                 contour_limit: float, far_segment: float, rules: list, small_rule: tuple
-                 ) -> np.ndarray:
-    """Unit irradiance of the disk (not yet clamped at 0) for receivers p, n (N, 3); ``rules``
-    the far-field tiers (lower ratio, θ nodes on [0, 1], θ weights, v nodes, v weights) and
+                 contour_limit: float, far_segment: float, sliver: float, rules: list,
+                 small_rule: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """Unit irradiance of the disk (not yet clamped at 0) for receivers p, n (N, 3), and the
+    receivers left to the numpy path (slivers, see ``disk.SLIVER_RATIO``); ``rules`` the
+    far-field tiers (lower ratio, θ nodes on [0, 1], θ weights, v nodes, v weights) and
     ``small_rule`` the small segment's rule, as in :mod:`radiometry.lights.disk`."""
     e = np.empty(p.shape[0])
+    redo = np.empty(p.shape[0], dtype=np.bool_)
     every = [r[1:] for r in rules] + [small_rule]
     tiers = np.array([r[0] for r in rules])
     _disk_contour(np.ascontiguousarray(p), np.ascontiguousarray(n), center, frame, big_r,
-                  SIDES[sides], far2, cancellation, contour_limit, far_segment, tiers,
+                  SIDES[sides], far2, cancellation, contour_limit, far_segment, sliver, tiers,
                   tuple(np.ascontiguousarray(r[0]) for r in every),
                   tuple(np.ascontiguousarray(r[1]) for r in every),
                   tuple(np.ascontiguousarray(r[2]) for r in every),
-                  tuple(np.ascontiguousarray(r[3]) for r in every), e)
-    return e
+                  tuple(np.ascontiguousarray(r[3]) for r in every), e, redo)
+    return e, redo

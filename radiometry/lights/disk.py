@@ -56,6 +56,19 @@ in v (errors ≲ 9^(−20) and 14^(−16), ≈ 1e-19). Elsewhere
 receiver's plane and seen nearly edge-on keeps its amplification of rounding, up to ~1e3 in
 random scenes (measured: 2e-13 at 3R for a segment seen 0.06 rad above the horizon).
 
+*A sliver above the horizon.* When the receiver's plane leaves only a thin segment of the disk
+above it, the segment's half-angle α follows from the height g = h0 + s_R of the highest rim
+point above that plane, h0 = n·(c − p) the centre's height and s_R = R |n × ℓ| (ℓ the unit
+normal) the half range of the rim's heights: for a sliver a sum of two nearly opposite
+quantities of size R, and E grows like g^(5/2). Rounded in float64 each
+carries an error of ~1e-16 R, so E would lose log10(s_R / g) digits more than its inputs
+determine. Where g < ``SLIVER_RATIO`` s_R the gap is recomputed from the world coordinates in
+double-double arithmetic (:mod:`radiometry.exact`; ℓ's components to ~1e-32 from the normal
+as given, of which the stored unit normal is a rounding): n·(c − p) and R|n × ℓ| kept as
+unevaluated sums of two doubles until their sum is rounded. The rest of the segment's formulas
+(its direction, the receiver's position, the quadrature) are insensitive to the rounding of
+their inputs (measured: a relative change of 1e-15 in any of them moves E by ≤ 6e-15).
+
 Compiled path. With the optional ``fast`` extra (numba) and at least
 ``_compiled.MIN_RECEIVERS`` receivers, the same closed forms and
 quadrature rules run in compiled code (:mod:`radiometry.lights._compiled`), one receiver at a
@@ -72,12 +85,15 @@ of configuration factors).
 
 from __future__ import annotations
 
+import decimal
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from radiometry import exact
 from radiometry.lights import _compiled
 from radiometry.lights.base import apply_spectrum, check_sides, positive, spectrum
 from radiometry.lights.point import map_blocks
@@ -99,6 +115,9 @@ FAR_SEGMENT_RATIO = 8.0
 #: In the far field, the contour of a cut disk is replaced by the quadrature when its arc and
 #: chord terms cancel by more than this factor, (|arc| + |chord|) / |arc + chord| [1].
 CONTOUR_AMPLIFICATION_LIMIT = 100.0
+#: A cut disk whose highest rim point is above the receiver's plane by less than this fraction of
+#: the half range of rim heights, g < SLIVER_RATIO·s_R, gets g in double-double [1].
+SLIVER_RATIO = 1.0 / 16.0
 #: Receivers processed per block: large enough that the per-call overhead, paid with the
 #: interpreter lock held, stays small beside the work when two threads share the blocks (65536
 #: measured best, against 8192–262144) [1].
@@ -154,6 +173,8 @@ class DiskLight:
     color: ArrayLike = 1.0
     _spectrum: FloatArray = field(init=False, repr=False, compare=False)
     _frame: FloatArray = field(init=False, repr=False, compare=False)
+    _axis: tuple[FloatArray, FloatArray] = field(init=False, repr=False, compare=False)
+    _given_normal: FloatArray = field(init=False, repr=False, compare=False)
 
     is_delta: ClassVar[bool] = False
     dim: ClassVar[int] = 3
@@ -171,6 +192,9 @@ class DiskLight:
         object.__setattr__(self, "_spectrum",
                            spectrum(self.radiance, self.color, "DiskLight", "radiance"))
         object.__setattr__(self, "_frame", plane_frame(self.normal))
+        # The axis to ~1e-32 from the normal as given (the stored unit normal is its rounding).
+        object.__setattr__(self, "_axis", _unit_double_double(nl))
+        object.__setattr__(self, "_given_normal", nl)
 
     @classmethod
     def from_power(cls, power: ArrayLike, center: ArrayLike, normal: ArrayLike, radius: float,
@@ -199,31 +223,117 @@ class DiskLight:
         Exactly 0 behind the receiver, in the disk's plane and on its non-emitting side.
         """
         p, n = as_points_normals(points, normals, dim=3)
-        if _compiled.enabled(p.shape[0]):
-            # The same closed forms and quadrature rules, compiled (the ``fast`` extra).
-            e = _compiled.disk_contour(
-                p, n, self.center, self._frame, float(self.radius), self.sides,
-                (FAR_FIELD_RATIO * self.radius) ** 2, CANCELLATION_LIMIT,
-                CONTOUR_AMPLIFICATION_LIMIT, FAR_SEGMENT_RATIO, _RULES, _SMALL_SEGMENT_RULE)
-            return apply_spectrum(np.maximum(e, 0.0), self._spectrum)
 
         def chunk(pb: FloatArray, nb: FloatArray) -> FloatArray:
             # Height of the centre above each receiver's plane, from world coordinates.
             h0 = np.einsum("ij,ij->i", nb, self.center - pb)
             return _unit_irradiance(float(self.radius), self.sides,
                                     to_frame(pb - self.center, self._frame),
-                                    to_frame(nb, self._frame), h0)
+                                    to_frame(nb, self._frame), h0,
+                                    lambda rows: self._horizon_gap(pb[rows], nb[rows]))
+
+        if _compiled.enabled(p.shape[0]):
+            # The same closed forms and quadrature rules, compiled (the ``fast`` extra); the
+            # slivers it leaves go through the numpy path.
+            e, redo = _compiled.disk_contour(
+                p, n, self.center, self._frame, float(self.radius), self.sides,
+                (FAR_FIELD_RATIO * self.radius) ** 2, CANCELLATION_LIMIT,
+                CONTOUR_AMPLIFICATION_LIMIT, FAR_SEGMENT_RATIO, SLIVER_RATIO, _RULES,
+                _SMALL_SEGMENT_RULE)
+            rows = np.flatnonzero(redo)
+            if rows.size:
+                e[rows] = chunk(p[rows], n[rows])
+            return apply_spectrum(np.maximum(e, 0.0), self._spectrum)
 
         e = map_blocks(chunk, p, n, _CHUNK)
         return apply_spectrum(e, self._spectrum)
 
+    def _horizon_gap(self, p: FloatArray, n: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """:func:`horizon_gap` for this disk [m]."""
+        return horizon_gap(p, n, self.center, self._axis, float(self.radius))
+
+
+def _unit_double_double(v: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """v / |v| as (hi, lo) with hi + lo correct to ~1e-32 (decimal arithmetic, 40 digits)."""
+    with decimal.localcontext() as ctx:
+        ctx.prec = 40
+        d = [decimal.Decimal(float(x)) for x in v]
+        length = sum(x * x for x in d).sqrt()
+        unit = [x / length for x in d]
+    hi = np.array([float(u) for u in unit])
+    lo = np.array([float(u - decimal.Decimal(h)) for u, h in zip(unit, hi, strict=True)])
+    return hi, lo
+
+
+def horizon_gap(p: FloatArray, n: FloatArray, center: FloatArray,
+                axis: tuple[FloatArray, FloatArray], big_r: float
+                ) -> tuple[FloatArray, FloatArray]:
+    """g = n·(c − p) + R |n × ℓ| and s_R = R |n × ℓ| per receiver [m], each to about one
+    rounding.
+
+    Parameters
+    ----------
+    p, n : ndarray, shape (M, 3)
+        Receivers [m] and their normals [1], as given.
+    center : ndarray, shape (3,)
+        The disk's centre [m].
+    axis : (hi, lo), ndarrays of shape (3,)
+        The disk's unit normal ℓ as a double-double.
+    big_r : float
+        Radius [m].
+
+    Returns
+    -------
+    g, s_R : ndarrays, shape (M,)
+        The height of the disk's highest rim point above the receiver's plane (the depth of
+        the segment above the horizon), and the half range of the rim's heights: both terms of
+        g are kept in double-double until they are added, so a sliver (g ≪ R) keeps its digits.
+    """
+    hi, lo = axis
+    m = p.shape[0]
+    # n·(c − p) as total + tail: c − p and the products exact, the sum compensated.
+    total = np.zeros(m)
+    tail = np.zeros(m)
+    for i in range(3):
+        s, e = exact.two_sum(np.full(m, center[i]), -p[:, i])
+        h, err = exact.two_product(n[:, i], s)
+        total, t = exact.two_sum(total, h)
+        tail += t + err + n[:, i] * e
+    # |n × ℓ|² as x + y: each component n_j ℓ_k − n_k ℓ_j exact in its leading products.
+    x = np.zeros(m)
+    y = np.zeros(m)
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        h1, l1 = exact.two_product(n[:, j], np.full(m, hi[k]))
+        h2, l2 = exact.two_product(n[:, k], np.full(m, hi[j]))
+        c, cl = exact.two_sum(h1, -h2)
+        cl += (l1 - l2) + (n[:, j] * lo[k] - n[:, k] * lo[j])
+        c, cl = exact.two_sum(c, cl)                     # the component as c + cl
+        sq, sql = exact.two_product(c, c)
+        x, t = exact.two_sum(x, sq)
+        y += t + sql + 2.0 * c * cl
+    x, y = exact.two_sum(x, y)
+    # √(x + y) = r + (x − r² + y) / (2r), one Newton step from r = √x (r² exact).
+    r = np.sqrt(x)
+    r2, r2l = exact.two_product(r, r)
+    safe = np.where(r > 0.0, r, 1.0)                    # ℓ ∥ n: no cut, the term is 0
+    rl = np.where(r > 0.0, ((x - r2) - r2l + y) / (2.0 * safe), 0.0)
+    sr, srl = exact.two_product(np.full(m, big_r), r)
+    srl += big_r * rl
+    g, gl = exact.two_sum(total, sr)
+    return g + (gl + tail + srl), sr + srl
+
 
 def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
-                     h0_world: FloatArray) -> FloatArray:
+                     h0_world: FloatArray,
+                     sliver_gap: Callable[[NDArray[np.intp]], tuple[FloatArray, FloatArray]]
+                     | None = None
+                     ) -> FloatArray:
     """Irradiance for Le = 1 in the disk's frame; pl, nloc of shape (3, N); shape (N,).
 
     ``h0_world`` is n·(c − p) from world coordinates, used by the far-field quadrature (a disk
-    seen just above an exactly given horizon keeps its digits there).
+    seen just above an exactly given horizon keeps its digits there); ``sliver_gap(rows)``, where
+    given, returns :func:`horizon_gap` (g, s_R) for those rows of the block.
     """
     px, py, pz = pl
     nx, ny, nz = nloc
@@ -265,7 +375,16 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
     sel = np.flatnonzero(cut)
     if sel.size:
         h0s, s_rs = h0[sel], s_r[sel]
-        al = np.arctan2(np.sqrt(np.maximum((s_rs - h0s) * (s_rs + h0s), 0.0)), -h0s)
+        gap = s_rs + h0s
+        if sliver_gap is not None:
+            # A thin segment: its depth g in double-double (module notes), and the centre's
+            # height from it, h0 = g − s_R (the local h0 is a sum of terms of size |p − c|).
+            thin = np.flatnonzero(gap < SLIVER_RATIO * s_rs)
+            if thin.size:
+                g, sr = sliver_gap(sel[thin])
+                gap[thin], s_rs[thin], h0s[thin] = g, sr, g - sr
+                s_r[sel[thin]] = sr             # used again by the quadrature below
+        al = np.arctan2(np.sqrt(np.maximum((s_rs - h0s) * gap, 0.0)), -h0s)
         ph = np.arctan2(ny[sel], nx[sel])
         phi0[sel], alpha[sel] = ph, al
         pxs, pys, pzs, pz2s = px[sel], py[sel], pz[sel], pz2[sel]

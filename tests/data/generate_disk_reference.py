@@ -92,9 +92,11 @@ def disk_cases():
         if nn @ (np.array([1.0, 0.0, 0.0]) - pp) < 0:
             nn = -nn
         # For δ = 1e-5 the answer moves by 7e-11 when the inputs move by one rounding
-        # (measured with the reference): the tolerance follows that sensitivity.
+        # (measured with the reference); the thin segment's depth is computed in double-double,
+        # so the inputs as given are held to 1e-13 all the same (δ = 0.05 goes through the
+        # contour, whose terms cancel: 1e-12).
         cases.append(dict(label=f"sliver-{delta:g}", center=z, normal=up, radius=1.0,
-                          sides="front", p=pp, n=nn, rtol=1e-10 if delta < 1e-4 else 1e-12))
+                          sides="front", p=pp, n=nn, rtol=1e-12 if delta > 0.01 else 1e-13))
     base = cases[1]
     for scale in (1e-6, 1e6):
         cases.append(dict(label=f"scale-{scale:g}", center=np.asarray(base["center"]) * scale,

@@ -23,7 +23,8 @@ DATA = Path(__file__).parent.parent / "data"
 POLYGON = json.loads((DATA / "polygon_reference.json").read_text())
 HORIZON = json.loads((DATA / "polygon_horizon_reference.json").read_text())
 RECT = json.loads((DATA / "rect_reference.json").read_text())
-DISK = json.loads((DATA / "disk_reference.json").read_text())
+DISK = json.loads((DATA / "disk_reference.json").read_text()) \
+    + json.loads((DATA / "disk_sliver_reference.json").read_text())
 
 
 @pytest.fixture
