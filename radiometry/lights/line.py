@@ -60,6 +60,15 @@ A receiver on the segment itself (D = 0 inside its span) gets +inf from the isot
 cylinder profiles wherever the segment rises above its horizon; the Lambertian strip, seen edge
 on from its own plane, gives exactly 0 there, as everywhere on its plane.
 
+Compiled path. With the optional ``fast`` extra (numba) and at least
+``_compiled.MIN_RECEIVERS`` receivers, the same formulas in the same order (nearer end, the
+cross product with its exact form next to the segment, the clip, ℓ, P, the k = 4 weights, the
+side factor) run in compiled code (:mod:`radiometry.lights._compiled_line`), one receiver at a
+time, for every profile; the error-free products split their factors as here (no fused
+multiply-add). The two paths give the same bits wherever the math library's atan2 is the one
+numpy uses (the tests require it of the isotropic line, which needs none, and 1e-13 of the
+others), and are tested against the same 30-digit references.
+
 References
 ----------
 Dekker, T. J. "A floating-point technique for extending the available precision", Numer. Math.
@@ -82,6 +91,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from radiometry.exact import cross_difference
+from radiometry.lights import _compiled, _compiled_line
 from radiometry.lights.base import apply_spectrum, check_sides, positive, spectrum
 from radiometry.lights.point import map_blocks
 from radiometry.vectors import as_points_normals, as_vector
@@ -287,6 +297,12 @@ class LineLight:
         cylinder profiles where it rises above the receiver's horizon.
         """
         p, n = as_points_normals(points, normals, dim=3)
+        if _compiled.enabled(p.shape[0]):
+            # The same formulas, compiled, one receiver at a time (the ``fast`` extra).
+            out = _compiled_line.line_irradiance(
+                p, n, self.start, self.end, self._frame, self.profile, self.sides, self._scale,
+                _CANCEL_RATIO, _SERIES_DELTA, _TINY, np.array(_G))
+            return apply_spectrum(out, self._spectrum)
         # Blocks of receivers small enough for the ~40 temporaries to stay in cache: twice as
         # fast as one pass over 10^6 points (each block is still fully vectorised).
         out = map_blocks(self._unit_irradiance, p, n, _BLOCK)
