@@ -15,6 +15,11 @@ their float64 relative precision and their sign.
 The total flux of such a beam is infinite (it has no bounded cross-section): ``power()`` returns
 ``inf``. What is finite is the flux through an area A facing the beam, E⊥ A.
 
+Compiled path. With the optional ``fast`` extra (numba) and at least
+``_compiled.MIN_RECEIVERS`` receivers, the same cosine and its double-double recomputation run
+in compiled code (:mod:`radiometry.lights._compiled_delta`), one receiver at a time; the two
+paths give the same bits and are tested against the same 30-digit references.
+
 References
 ----------
 Pharr, M., Jakob, W. and Humphreys, G. *Physically Based Rendering*, 4th ed., MIT Press, 2023,
@@ -30,6 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from radiometry.exact import dot_difference
+from radiometry.lights import _compiled, _compiled_delta
 from radiometry.lights.base import apply_spectrum, spectrum
 from radiometry.lights.point import CHUNK, GRAZING, row_sum, run_in_blocks
 from radiometry.vectors import as_points_normals, as_vector
@@ -114,6 +120,10 @@ class DirectionalLight:
 
     def _unit_irradiance(self, n: FloatArray) -> FloatArray:
         """max(−d·n, 0) for E⊥ = 1, shape (N,)."""
+        if _compiled.enabled(n.shape[0]):
+            # The same formulas in the same order, compiled (the ``fast`` extra).
+            return _compiled_delta.directional_irradiance(n, self._raw_direction,
+                                                          self._raw_length, GRAZING)
         out = np.empty(n.shape[0])
         run_in_blocks(n.shape[0], lambda s, e: self._block(n[s:e], out[s:e]))
         return out

@@ -20,6 +20,12 @@ absolute error of about 1e-16·d, i.e. a relative error of 1e-16/cos θ. Whereve
 relative precision down to cos θ ≈ 1e-16 and decides the sign (front or back) correctly. The
 other points need no correction: their relative error is below 64 × 3.3e-16 ≈ 2e-14.
 
+Compiled path. With the optional ``fast`` extra (numba) and at least
+``_compiled.MIN_RECEIVERS`` receivers, the same formulas in the same order (the double-double
+cosine included) run in compiled code (:mod:`radiometry.lights._compiled_delta`), one receiver
+at a time; the two paths give the same bits and are tested against the same 30-digit
+references.
+
 References
 ----------
 Segal, M. and Akeley, K. *The OpenGL Graphics System: A Specification*, version 2.1, 2006,
@@ -40,6 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from radiometry.exact import dot_difference
+from radiometry.lights import _compiled, _compiled_delta
 from radiometry.lights.base import apply_spectrum, spectrum
 from radiometry.vectors import as_points_normals, as_vector
 
@@ -300,5 +307,9 @@ class PointLight:
         Exactly 0 for receivers facing away from the light (n·l <= 0) and at its position.
         """
         p, n = as_points_normals(points, normals, dim=3)
-        return apply_spectrum(delta_irradiance(self.position, p, n, self.attenuation),
-                              self._spectrum)
+        if _compiled.enabled(p.shape[0]):
+            # The same formulas in the same order, compiled (the ``fast`` extra).
+            e = _compiled_delta.point_irradiance(p, n, self.position, GRAZING, self.attenuation)
+        else:
+            e = delta_irradiance(self.position, p, n, self.attenuation)
+        return apply_spectrum(e, self._spectrum)

@@ -44,6 +44,12 @@ whose integral is 1/2 for e = 0; for e > 0 it is a moment sum (z >= 0.8) or a Ga
 sum of its analytic integrand (see ``_edge_integral``), both to about 1e-15. A cut-off of 180°
 is OpenGL's "no cut-off": I in every direction (Φ = 4π I).
 
+Compiled path. With the optional ``fast`` extra (numba) and at least
+``_compiled.MIN_RECEIVERS`` receivers, the irradiance (cone, smooth edge, exponent and distance
+law, with the same formulas in the same order) is computed in compiled code
+(:mod:`radiometry.lights._compiled_delta`), one receiver at a time; the two paths give the same
+bits and are tested against the same 30-digit references.
+
 References
 ----------
 Segal, M. and Akeley, K. *The OpenGL Graphics System: A Specification*, version 2.1, 2006,
@@ -61,8 +67,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from radiometry.exact import cross_norm2_difference, dot_difference
+from radiometry.lights import _compiled, _compiled_delta
 from radiometry.lights.base import apply_spectrum, spectrum
-from radiometry.lights.point import GRAZING, delta_irradiance, parse_attenuation
+from radiometry.lights.point import GRAZING, delta_irradiance, parse_attenuation, row_sum
 from radiometry.vectors import as_points_normals, as_vector
 
 __all__ = ["SpotLight"]
@@ -279,7 +286,16 @@ class SpotLight:
         Exactly 0 outside the cone, on faces turned away from the light and at its position.
         """
         p, n = as_points_normals(points, normals, dim=3)
-        e = delta_irradiance(self.position, p, n, self.attenuation, cone=self._cone)
+        if _compiled.enabled(p.shape[0]):
+            # The same formulas in the same order, compiled (the ``fast`` extra).
+            cone = self.cutoff_deg != 180.0      # cut-off 180°: no cone, a point light
+            e = _compiled_delta.spot_irradiance(
+                p, n, self.position, GRAZING, self.attenuation,
+                self._raw_direction if cone else None, self.direction, self._raw_length,
+                self._w_cutoff > 1.0 - 2.0 * GRAZING, self._w_cutoff < NARROW,
+                self._w_cutoff, self._w_inner, self._band, self.exponent)
+        else:
+            e = delta_irradiance(self.position, p, n, self.attenuation, cone=self._cone)
         return apply_spectrum(e, self._spectrum)
 
     def _cone(self, d: FloatArray, r: FloatArray, p: FloatArray, c: FloatArray) -> None:
@@ -318,6 +334,10 @@ class SpotLight:
             np.clip(cos_t, 0.0, 1.0, out=cos_t)
             if e == int(e) and e <= 64.0:
                 c *= _integer_power(cos_t, int(e))
+            elif e == 0.5:
+                # What recent numpy does inside np.power for a scalar 0.5, spelled out so that
+                # every numpy version (and the compiled path) gives the same bits.
+                c *= np.sqrt(cos_t, out=cos_t)
             else:
                 c *= np.power(cos_t, e, out=cos_t)
 
@@ -332,8 +352,10 @@ class SpotLight:
             sin2 /= (r[idx] * self._raw_length) ** 2
             return sin2 / (1.0 + along[idx] / scale[idx])
         # |u − a|²/2 with u = −d/r: absolute error ~1e-16·θ, a relative error of 1e-16/θ.
+        # Summed x + y, then + z: einsum's order is a detail of numpy's SIMD kernels, this one
+        # is fixed, and the compiled path uses it too.
         u = -d[idx] / r[idx, None] - self.direction
-        return 0.5 * np.einsum("ij,ij->i", u, u)
+        return 0.5 * row_sum(np.multiply(u, u, out=u), np.empty(idx.size))
 
 
 def _integer_power(x: FloatArray, k: int) -> FloatArray:

@@ -258,12 +258,14 @@ def test_point_light_facing_away_gives_exactly_zero(px, py, pz, nx, ny, nz):
 
 def test_point_light_threaded_blocks_give_the_same_values_as_one_block(monkeypatch):
     import radiometry.lights.point as point_module
+    from radiometry.lights import _compiled
 
     rng = np.random.default_rng(12)
     p = rng.normal(size=(5 * CHUNK + 3, 3))
     n = rng.normal(size=p.shape)
     n /= np.linalg.norm(n, axis=1)[:, None]
     light = PointLight((0.1, 0.2, 0.3), 2.0)
+    monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 2**62)   # the numpy path's split
     monkeypatch.setattr(point_module, "WORKERS", 4)
     threaded = light.irradiance(p, n)
     monkeypatch.setattr(point_module, "WORKERS", 1)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import radiometry.lights.point as point_module
-from radiometry.lights import DiskLight, LineLight, PolygonLight, RectLight, StripLight
+from radiometry.lights import DiskLight, LineLight, PolygonLight, RectLight, StripLight, _compiled
 from radiometry.lights.point import CHUNK
 
 LIGHTS = {
@@ -25,6 +25,7 @@ def test_threaded_blocks_give_the_same_values_as_one_block(monkeypatch, name):
     p = rng.uniform(-2.0, 2.0, size=(4 * CHUNK + 7, dim))
     n = rng.normal(size=p.shape)
     n /= np.linalg.norm(n, axis=1)[:, None]
+    monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 2**62)   # the numpy path's split
     monkeypatch.setattr(point_module, "WORKERS", 4)
     threaded = light.irradiance(p, n)
     monkeypatch.setattr(point_module, "WORKERS", 1)
