@@ -288,12 +288,12 @@ def _reference_function(light: Any, kind: str) -> Callable[[list, list], Any] | 
 
 
 def _compiled_note() -> str:
-    """Which path the polygon and rectangle lights take here."""
+    """Which path the lights other than the strip take here."""
     compiled = _try("radiometry.lights._compiled", "AVAILABLE")
     if compiled:
         return ("compiled kernels of the same formulas (the `fast` extra, numba; for polygons "
-                "the numpy path redoes the receivers the kernel flags); the rows marked *numpy "
-                "only* are the same lights without it")
+                "and the disk the numpy path redoes the receivers the kernel flags); the rows "
+                "marked *numpy only* are the same lights without it")
     return "numpy path (the `fast` extra, numba, is not installed)"
 
 
@@ -323,7 +323,7 @@ def run(quick: bool = False) -> str:
             "below 1e-14 relative); *stress*: receivers 1e-6·size from the emitting face "
             "(against 30-digit mpmath references of the defining integral where the source "
             "tree's tests/data is present, else near-singular quadrature) and 1e6·size away, "
-            "normals tilted up to 60°. Polygon, rectangle and disk lights: "
+            "normals tilted up to 60°. Every light but the strip: "
             f"{_compiled_note()}. Wall-clock rates on this shared virtual machine move by "
             "up to ±30% between runs minutes apart, the whole table together; the table is one "
             "run.", "",
@@ -361,12 +361,12 @@ def run(quick: bool = False) -> str:
 
 
 #: Light kinds with a compiled path (the ``fast`` extra).
-_COMPILED_KINDS = ("rect", "polygon", "disk")
+_COMPILED_KINDS = ("point", "directional", "spot", "line", "rect", "polygon", "disk")
 
 
 @contextlib.contextmanager
 def _compiled_path(compiled: bool | None, force: bool = False) -> Iterator[None]:
-    """Polygon, rectangle and disk lights on the compiled path (True; from one receiver on if
+    """The lights of ``_COMPILED_KINDS`` on the compiled path (True; from one receiver on if
     ``force``), on the numpy path alone (False), or as configured (None)."""
     if compiled is None:
         yield
