@@ -154,7 +154,8 @@ def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, e, amp,
 
 
 def _disk_vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2):  # pragma: no cover - compiled
-    """(t1, t2) of E/(π Le) for a disk wholly above the receiver's plane; as disk._vector_form."""
+    """(t1, t2, |t2x| + |t2y|) of E/(π Le) for a disk wholly above the receiver's plane; as
+    disk._vector_form."""
     rho = math.sqrt(rho2)
     a = pz2 + rho2 + big_r * big_r
     b = math.sqrt(pz2 + (rho - big_r) ** 2) * math.sqrt(pz2 + (rho + big_r) ** 2)
@@ -164,8 +165,9 @@ def _disk_vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2):  # pragma: no c
     else:
         f_par = (b - c) / (2.0 * b)
     t1 = -nz * f_par
-    t2 = -2.0 * big_r ** 2 * pz * (nx * px + ny * py) / (b * (a + b))
-    return t1, t2
+    scale = 2.0 * big_r ** 2 * pz / (b * (a + b))
+    t2 = -scale * (nx * px + ny * py)
+    return t1, t2, scale * (abs(nx * px) + abs(ny * py))
 
 
 def _disk_segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0,
@@ -259,13 +261,16 @@ def _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0, s_r, is_cut, t01, wt, x
 
 
 def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour_limit,
-                  far_segment, sliver, tiers, t01s, wts, xvs, wvs, e,
-                  redo):  # pragma: no cover - compiled
+                  far_contour_limit, sliver, tiers, theta_orders, theta_alpha_max, theta_caps,
+                  segment_tiers,
+                  t01s, wts, xvs, wvs, e, redo):  # pragma: no cover - compiled
     """Per receiver, disk._unit_irradiance: the vector form, or the segment's contour, or where
     those cancel too much the θ–v quadrature (``tiers`` the lower distance ratios of the far
-    rules, whose nodes are entries 0 … of t01s, wts, xvs, wvs; the last entry is the small
-    segment's rule); e not yet clamped at 0. A sliver (gap < sliver·s_R) is left to the numpy
-    path, which recomputes its gap in double-double: redo is True there."""
+    rules: far tier t with θ order j is entry t·len(theta_orders) + j of t01s, wts, xvs, wvs,
+    j at most theta_caps[t]; ``segment_tiers`` those of the near segments' rules, the entries
+    after them); e not yet clamped at 0. A sliver
+    (gap < sliver·s_R) is left to the numpy path, which recomputes its gap in double-double:
+    redo is True there."""
     for k in numba.prange(p.shape[0]):
         px, py, pz, nx, ny, nz = _local(p, n, k, center, frame)
         e[k] = 0.0
@@ -284,9 +289,10 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
         cut = False
         phi0 = 0.0
         alpha = math.pi
+        seg = -1
         if h0 >= s_r:
-            t1, t2 = _disk_vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2)
-            if far and abs(t1) + abs(t2) > cancellation * abs(t1 + t2):
+            t1, t2, t2_terms = _disk_vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2)
+            if far and abs(t1) + t2_terms > cancellation * abs(t1 + t2):
                 quad = True
                 phi0 = math.atan2(ny, nx)
             else:
@@ -307,22 +313,37 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
             half_chord = big_r * math.sin(al)
             mx = big_r * math.cos(al) * math.cos(ph) - px
             my = big_r * math.cos(al) * math.sin(ph) - py
-            small = al <= 0.5 * math.pi and (mx * mx + my * my + pz2
-                                             >= (far_segment * half_chord) ** 2)
-            quad = (far or small) and amp > contour_limit
+            seen2 = mx * mx + my * my + pz2
+            if al <= 0.5 * math.pi:
+                for t in range(segment_tiers.size):
+                    if seen2 >= (segment_tiers[t] * half_chord) ** 2:
+                        seg = t
+                        break
+            if far:
+                quad = amp > far_contour_limit
+            else:
+                quad = seg >= 0 and amp > contour_limit
             phi0, alpha = ph, al
         if not quad:
             continue
         if not far:
-            r = tiers.size                      # the small segment's rule
+            r = tiers.size * theta_orders.size + seg    # the near segment's rule of its tier
         else:
             ratio = math.sqrt(rho2 + pz2) / big_r
-            r = -1
+            t_far = -1
             for t in range(tiers.size):
                 if ratio >= tiers[t]:
-                    r = t
-            if r < 0:
+                    t_far = t
+            if t_far < 0:
                 continue
+            # The θ order the segment needs, as disk._theta_order, capped at its tier's.
+            a = 2.0 * math.log(ratio) / max(alpha, 1e-300)
+            need = 8.5 / math.log10(a + math.sqrt(1.0 + a * a))
+            j = 0
+            while j < theta_orders.size and (theta_orders[j] < need
+                                             or theta_alpha_max[j] < alpha):
+                j += 1
+            r = t_far * theta_orders.size + min(j, theta_caps[t_far])
         h0w = (n[k, 0] * (center[0] - p[k, 0]) + n[k, 1] * (center[1] - p[k, 1])
                + n[k, 2] * (center[2] - p[k, 2]))
         e[k] = _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0w, s_r, cut, t01s[r],
@@ -354,18 +375,28 @@ def polygon_contour(p: np.ndarray, n: np.ndarray, vx: np.ndarray, vy: np.ndarray
 
 def disk_contour(p: np.ndarray, n: np.ndarray, center: np.ndarray, frame: np.ndarray,
                  big_r: float, sides: str, far2: float, cancellation: float,
-                 contour_limit: float, far_segment: float, sliver: float, rules: list,
-                 small_rule: tuple) -> tuple[np.ndarray, np.ndarray]:
+                 contour_limit: float, far_contour_limit: float, sliver: float, rules: list,
+                 theta_orders: np.ndarray, theta_alpha_max: np.ndarray, theta_rules: list,
+                 theta_caps: np.ndarray,
+                 segment_rules: list) -> tuple[np.ndarray, np.ndarray]:
     """Unit irradiance of the disk (not yet clamped at 0) for receivers p, n (N, 3), and the
     receivers left to the numpy path (slivers, see ``disk.SLIVER_RATIO``); ``rules`` the
-    far-field tiers (lower ratio, θ nodes on [0, 1], θ weights, v nodes, v weights) and
-    ``small_rule`` the small segment's rule, as in :mod:`radiometry.lights.disk`."""
+    far-field tiers (lower ratio, θ nodes on [0, 1], θ weights, v nodes, v weights), of which
+    the θ rule is replaced by theta_rules[j] (θ order theta_orders[j], for segments of
+    half-angle up to theta_alpha_max[j], j <= theta_caps[tier])
+    for a segment that needs fewer nodes, and ``segment_rules`` the near segments' tiers (lower
+    ratio in the segment's radii, then the same), as in :mod:`radiometry.lights.disk`."""
     e = np.empty(p.shape[0])
     redo = np.empty(p.shape[0], dtype=np.bool_)
-    every = [r[1:] for r in rules] + [small_rule]
+    every = [(t01, wt, r[3], r[4]) for r in rules for t01, wt in theta_rules] \
+        + [r[1:] for r in segment_rules]
     tiers = np.array([r[0] for r in rules])
+    segment_tiers = np.array([r[0] for r in segment_rules])
     _disk_contour(np.ascontiguousarray(p), np.ascontiguousarray(n), center, frame, big_r,
-                  SIDES[sides], far2, cancellation, contour_limit, far_segment, sliver, tiers,
+                  SIDES[sides], far2, cancellation, contour_limit, far_contour_limit, sliver,
+                  tiers, theta_orders.astype(np.float64), theta_alpha_max,
+                  theta_caps.astype(np.int64),
+                  segment_tiers,
                   tuple(np.ascontiguousarray(r[0]) for r in every),
                   tuple(np.ascontiguousarray(r[1]) for r in every),
                   tuple(np.ascontiguousarray(r[2]) for r in every),

@@ -35,26 +35,32 @@ by k; ∫cos θ/D = (A∫dθ/D − Δθ)/k, whose cancellation for a receiver ne
 removed by writing it as k ΔΘ/(B(A + B)) + 2·atan2(k·I1, Re)/k with I1 and Re the exact imaginary
 part (divided by k) and real part of the rotated half-angle vectors.
 
-*Far field* (distance ≥ ``FAR_FIELD_RATIO`` R), when the arc and chord terms of a cut disk cancel
-by more than ``CONTOUR_AMPLIFICATION_LIMIT`` or the two terms of the vector form by more than
-``CANCELLATION_LIMIT`` (so that the closed forms lose at most ~2 digits): the (clipped) disk
-{x cos φ0 + y sin φ0 ≥ R cos α} is parametrised by x' = R cos θ (θ ∈ [0, α]), y' = v R sin θ
-(v ∈ [−1, 1]), dA = R² sin²θ dθ dv, and h = n·(x − p) = 2 s R sin((α − θ)/2) sin((α + θ)/2) ≥ 0
-is a product (no cancellation); a Gauss–Legendre product rule integrates the analytic integrand
-Le h pz / |x − p|^4. Error bound (Trefethen, *Approximation Theory and Approximation Practice*,
-Thm 19.3): at distance r the poles of 1/|x − p|² lie at |Im θ| ≳ acosh(r/R) and at
-|v| ≥ r/R − 1, and an n-point rule errs by ≲ ρ^(−2n) for a Bernstein parameter ρ. For r ≥ 3R
-(ρ ≥ 2.6 in θ ∈ [0, π], ≥ 2 + √5 in v) a 20 × 13 rule errs by ≲ 2.6^(−40) + 4.2^(−26)/3
-≈ 5e-17; for r ≥ 4.5R (ρ ≥ 3.1, 7.1) a 17 × 10 rule by ≲ 3e-17; for r ≥ 6R (3.4, 10.1) a 15 × 9
-rule by ≲ 7e-17; for r ≥ 16R (4.6, 30) a 13 × 6 rule by ≲ 1e-17. The
-tests check it against 30-digit quadrature on both sides of the switch. A small segment
-(α ≤ π/2, within R sin α of its chord's midpoint) seen from ``FAR_SEGMENT_RATIO`` of those radii
-away is integrated too, by a 10 × 8 rule: the map (θ, v) ↦ x moves a point by at most
-~R α |δθ|, so the poles lie at a Bernstein parameter ≳ 4(8 − 1)/π ≈ 9 in θ and ≥ 7 + √50 ≈ 14
-in v (errors ≲ 9^(−20) and 14^(−16), ≈ 1e-19). Elsewhere
-(inside 3R, for a segment that is not small for its distance) the contour of a disk cut by the
-receiver's plane and seen nearly edge-on keeps its amplification of rounding, up to ~1e3 in
-random scenes (measured: 2e-13 at 3R for a segment seen 0.06 rad above the horizon).
+*Far field* (distance ≥ ``FAR_FIELD_RATIO`` R), when the arc and chord terms of a cut disk cancel by
+more than ``FAR_CONTOUR_LIMIT`` or the terms of the vector form by more than ``CANCELLATION_LIMIT``
+(so that the closed forms lose at most ~2 digits): the (clipped) disk {x cos φ0 + y sin φ0 ≥ R cos
+α} is parametrised by x' = R cos θ (θ ∈ [0, α]), y' = v R sin θ (v ∈ [−1, 1]), dA = R² sin²θ dθ dv,
+and h = n·(x − p) = 2 s R sin((α − θ)/2) sin((α + θ)/2) ≥ 0 is a product (no cancellation); a
+Gauss–Legendre product rule integrates the analytic integrand Le h pz / |x − p|^4. Error bound
+(Trefethen, *Approximation Theory and Approximation Practice*, Thm 19.3): at distance r the zeros of
+|x − p|² = R² + r² − 2Rρ cos(θ − ψ) (on v = 0; ρ ≤ r) lie at |Im θ| ≥ acosh((R² + r²)/(2Rr)) =
+ln(r/R), those in v at |v| ≥ r/R − 1, and an n-point rule errs by ≲ ρ^(−2n) for a Bernstein
+parameter ρ (on θ ∈ [0, π], ρ = a + √(1 + a²) with a = 2 ln(r/R)/π). For r ≥ 3R (ρ ≥ 1.92 in θ, ≥ 2
++ √5 in v) a 30 × 13 rule errs by ≲ 1.92^(−60) + 4.2^(−26) ≈ 6e-17; for r ≥ 4.5R (ρ ≥ 2.34, 7.1) a
+23 × 10 rule by ≲ 2e-17; for r ≥ 6R (2.66, 10.1) a 20 × 9 rule by ≲ 1e-17; for r ≥ 16R (3.79, 30) a
+15 × 6 rule by ≲ 6e-18. A cut disk's segment θ ∈ [0, α] is shorter: ρ = a + √(1 + a²) with a = 2
+ln(r/R)/α, and the θ order is the smallest of 6, 8, 10, 12, 15, 20, 23, 30 with ρ^(−2n) ≤ 1e-17 and
+(0.55 α)^(2n)/(2n)! ≤ 1e-17 (the trigonometric factors of the integrand; at most the tier's). The
+tests check every tier against 30-digit quadrature at its lower end, receivers close to the disk's
+plane and thin segments included (worst 9e-15). A segment with α ≤ π/2 lies within R sin α of its
+chord's midpoint; seen from q ≥ 8 of those radii (and its contour amplifies rounding by more than
+``CONTOUR_AMPLIFICATION_LIMIT``) it is integrated by a 10 × 8 rule (the map (θ, v) ↦ x moves a point
+by at most ~R α |δθ|, so the poles lie at a Bernstein parameter ≳ 4(8 − 1)/π ≈ 9 in θ and ≥ 7 + √50
+≈ 14 in v: errors ≲ 9^(−20) and 14^(−16), ≈ 1e-19), and from q ≥ 4, 2, 1.25 by 16 × 10, 28 × 16 and
+48 × 24 rules (measured against 30-digit references on random receivers of each band: ≤ 1e-14).
+Elsewhere (inside 3R, for a segment seen from nearer than 1.25 of its radii, or with α > π/2) the
+contour of a disk cut by the receiver's plane and seen nearly edge-on keeps its amplification of
+rounding (these receivers are rare: ~1e-4 of random ones reach an amplification above the limit
+there).
 
 *A sliver above the horizon.* When the receiver's plane leaves only a thin segment of the disk
 above it, the segment's half-angle α follows from the height g = h0 + s_R of the highest rim
@@ -86,6 +92,7 @@ of configuration factors).
 from __future__ import annotations
 
 import decimal
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -106,15 +113,17 @@ FloatArray = NDArray[np.float64]
 
 #: Receivers at least this many radii from the centre may use the far-field quadrature [1].
 FAR_FIELD_RATIO = 3.0
-#: In the far field, the vector form is replaced by the quadrature when its two terms cancel by
-#: more than this factor, (|t1| + |t2|) / |t1 + t2| [1].
-CANCELLATION_LIMIT = 4.0
-#: A circular segment this many of its radii (R sin α) from the receiver may use the quadrature
-#: too [1].
-FAR_SEGMENT_RATIO = 8.0
+#: In the far field, the vector form is replaced by the quadrature when its terms cancel by more
+#: than this factor, (|t1| + |t2x| + |t2y|) / |t1 + t2|, t2x and t2y the parts of t2 from
+#: nx px and ny py [1].
+CANCELLATION_LIMIT = 64.0
 #: In the far field, the contour of a cut disk is replaced by the quadrature when its arc and
 #: chord terms cancel by more than this factor, (|arc| + |chord|) / |arc + chord| [1].
 CONTOUR_AMPLIFICATION_LIMIT = 100.0
+#: The same limit in the far field, where the contour's rounding grows faster than its
+#: amplification for receivers near the disk's plane (measured: up to 3e-15 per unit of it, so
+#: 25 keeps 1e-13) [1].
+FAR_CONTOUR_LIMIT = 25.0
 #: A cut disk whose highest rim point is above the receiver's plane by less than this fraction of
 #: the half range of rim heights, g < SLIVER_RATIO·s_R, gets g in double-double [1].
 SLIVER_RATIO = 1.0 / 16.0
@@ -127,16 +136,37 @@ _QUAD_BLOCK = 512
 
 #: Gauss–Legendre orders (nθ, nv) of the far-field rule by distance tier r/R >= 3, 4.5, 6, 16
 #: (see the module notes for the bound in each tier).
-_TIERS = ((3.0, 20, 13), (4.5, 17, 10), (6.0, 15, 9), (16.0, 13, 6))
+_TIERS = ((3.0, 30, 13), (4.5, 23, 10), (6.0, 20, 9), (16.0, 15, 6))
 _RULES = []
 for _lo, _nt, _nv in _TIERS:
     _xt, _wt = np.polynomial.legendre.leggauss(_nt)
     _xv, _wv = np.polynomial.legendre.leggauss(_nv)
     _RULES.append((_lo, 0.5 * (_xt + 1.0), 0.5 * _wt, _xv, _wv))
-_xt, _wt = np.polynomial.legendre.leggauss(10)
-_xv, _wv = np.polynomial.legendre.leggauss(8)
-#: (nθ, nv) = (10, 8) for a small segment FAR_SEGMENT_RATIO of its radii away (module notes).
-_SMALL_SEGMENT_RULE = (0.5 * (_xt + 1.0), 0.5 * _wt, _xv, _wv)
+#: θ orders of the far-field rule for a segment θ ∈ [0, α] shorter than the whole disk: the
+#: smallest with ρ^(−2n) <= 1e-17 for its ρ = a + √(1 + a²), a = 2 ln(r/R)/α (the poles), and
+#: with (0.55 α)^(2n)/(2n)! <= 1e-17 (the trigonometric factors: measured at α = π, 6, 8, 10,
+#: 12 nodes err by 6e-7, 9e-11, 5e-15, 1e-16 ≈ (0.51 π)^(2n)/(2n)!), at most the tier's own
+#: (which is this order at α = π and the tier's lower r).
+_THETA_ORDERS = np.array([6, 8, 10, 12, 15, 20, 23, 30])
+#: The longest segment, α [rad], each θ order integrates by the second condition.
+_THETA_ALPHA_MAX = np.array([math.exp((math.lgamma(2 * n + 1) - 17 * math.log(10)) / (2 * n))
+                             / 0.55 for n in _THETA_ORDERS])
+_THETA_RULES = []
+for _nt in _THETA_ORDERS:
+    _xt, _wt = np.polynomial.legendre.leggauss(int(_nt))
+    _THETA_RULES.append((0.5 * (_xt + 1.0), 0.5 * _wt))
+#: Index in _THETA_ORDERS of each far tier's own θ order.
+_THETA_CAPS = np.array([int(np.flatnonzero(_THETA_ORDERS == t[1])[0]) for t in _TIERS])
+#: Gauss–Legendre orders (nθ, nv) for a circular segment (α <= π/2) at least q of its radii
+#: R sin α from the receiver, by tier q >= 8, 4, 2, 1.25 (module notes).
+_SEGMENT_TIERS = ((8.0, 10, 8), (4.0, 16, 10), (2.0, 28, 16), (1.25, 48, 24))
+_SEGMENT_RULES = []
+for _lo, _nt, _nv in _SEGMENT_TIERS:
+    _xt, _wt = np.polynomial.legendre.leggauss(_nt)
+    _xv, _wv = np.polynomial.legendre.leggauss(_nv)
+    _SEGMENT_RULES.append((_lo, 0.5 * (_xt + 1.0), 0.5 * _wt, _xv, _wv))
+#: The nearest a segment may be seen by the quadrature, in its radii [1].
+NEAR_SEGMENT_RATIO = _SEGMENT_TIERS[-1][0]
 
 
 @dataclass(frozen=True)
@@ -238,8 +268,8 @@ class DiskLight:
             e, redo = _compiled.disk_contour(
                 p, n, self.center, self._frame, float(self.radius), self.sides,
                 (FAR_FIELD_RATIO * self.radius) ** 2, CANCELLATION_LIMIT,
-                CONTOUR_AMPLIFICATION_LIMIT, FAR_SEGMENT_RATIO, SLIVER_RATIO, _RULES,
-                _SMALL_SEGMENT_RULE)
+                CONTOUR_AMPLIFICATION_LIMIT, FAR_CONTOUR_LIMIT, SLIVER_RATIO, _RULES,
+                _THETA_ORDERS, _THETA_ALPHA_MAX, _THETA_RULES, _THETA_CAPS, _SEGMENT_RULES)
             rows = np.flatnonzero(redo)
             if rows.size:
                 e[rows] = chunk(p[rows], n[rows])
@@ -359,13 +389,14 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
     quad = np.zeros(px.shape[0], dtype=bool)
     phi0 = np.zeros(px.shape[0])              # azimuth of the receiver's tilt (where needed)
     alpha = np.full(px.shape[0], np.pi)       # half-angle of the arc above the horizon
+    segment_tier = np.full(px.shape[0], -1)   # the segment's quadrature tier (nearer than 3R)
 
     # Disk wholly above the receiver's plane: the vector form, on those receivers only.
     sel = np.flatnonzero(above)
     if sel.size:
-        t1, t2 = _vector_form(big_r, px[sel], py[sel], pz[sel], nx[sel], ny[sel], nz[sel],
-                              rho2[sel], pz2[sel])
-        bad = far[sel] & (np.abs(t1) + np.abs(t2) > CANCELLATION_LIMIT * np.abs(t1 + t2))
+        t1, t2, t2_terms = _vector_form(big_r, px[sel], py[sel], pz[sel], nx[sel], ny[sel],
+                                        nz[sel], rho2[sel], pz2[sel])
+        bad = far[sel] & (np.abs(t1) + t2_terms > CANCELLATION_LIMIT * np.abs(t1 + t2))
         e[sel] = np.where(bad, 0.0, np.pi * (t1 + t2))
         quad[sel] = bad
         bad_rows = sel[bad]
@@ -396,37 +427,57 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
         val, amplification = _segment_contour(big_r, pxs, pys, pzs, nx[sel], ny[sel], nz[sel],
                                               rho, a, b, ph, al, h0s, s_rs)
         e[sel] = val
-        # A small segment (α <= π/2, inside the ball of radius R sin α about the chord's
-        # midpoint) at least FAR_SEGMENT_RATIO of its radii away also satisfies the bound.
+        # A segment with α <= π/2 lies inside the ball of radius R sin α about its chord's
+        # midpoint; seen from NEAR_SEGMENT_RATIO of those radii or more, a rule of its tier
+        # integrates it (module notes).
         half_chord = big_r * np.sin(al)
         mx = big_r * np.cos(al) * np.cos(ph) - pxs
         my = big_r * np.cos(al) * np.sin(ph) - pys
-        small = (al <= 0.5 * np.pi) & (mx * mx + my * my + pz2s
-                                       >= (FAR_SEGMENT_RATIO * half_chord) ** 2)
-        # Where the contour's terms cancel too much and the quadrature's bound holds.
-        quad[sel] = (far[sel] | small) & (amplification > CONTOUR_AMPLIFICATION_LIMIT)
+        seen2 = mx * mx + my * my + pz2s
+        tier = np.full(sel.size, -1)
+        for k in range(len(_SEGMENT_TIERS) - 1, -1, -1):
+            tier[(al <= 0.5 * np.pi) & (seen2 >= (_SEGMENT_TIERS[k][0] * half_chord) ** 2)] = k
+        segment_tier[sel] = tier
+        # Where the contour's terms cancel too much and a quadrature's bound holds.
+        quad[sel] = np.where(far[sel], amplification > FAR_CONTOUR_LIMIT,
+                             (tier >= 0) & (amplification > CONTOUR_AMPLIFICATION_LIMIT))
     sel = np.flatnonzero(quad)
     if not sel.size:
         return np.maximum(e, 0.0)
     ratio = np.sqrt(rho2[sel] + pz2[sel]) / big_r
     far_q = far[sel]
-    rows = sel[~far_q]                          # small segments, nearer than 3R
-    if rows.size:
-        e[rows] = _segment_quadrature(big_r, px[rows], py[rows], pz[rows], phi0[rows],
-                                      alpha[rows], h0_world[rows], s_r[rows], cut[rows],
-                                      _SMALL_SEGMENT_RULE)
-    for k, (lo, t01, wt, xv, wv) in enumerate(_RULES):
-        hi = _RULES[k + 1][0] if k + 1 < len(_RULES) else np.inf
-        rows = sel[far_q & (ratio >= lo) & (ratio < hi)]
+    for k, (_, t01, wt, xv, wv) in enumerate(_SEGMENT_RULES):
+        rows = sel[~far_q & (segment_tier[sel] == k)]   # segments nearer than 3R, by tier
         if rows.size:
             e[rows] = _segment_quadrature(big_r, px[rows], py[rows], pz[rows], phi0[rows],
                                           alpha[rows], h0_world[rows], s_r[rows], cut[rows],
                                           (t01, wt, xv, wv))
+    for k, (lo, _, _, xv, wv) in enumerate(_RULES):
+        hi = _RULES[k + 1][0] if k + 1 < len(_RULES) else np.inf
+        in_tier = far_q & (ratio >= lo) & (ratio < hi)
+        if not np.any(in_tier):
+            continue
+        rows = sel[in_tier]
+        order = np.minimum(_theta_order(alpha[rows], ratio[in_tier]), _THETA_CAPS[k])
+        for j in np.unique(order):
+            r = rows[order == j]
+            e[r] = _segment_quadrature(big_r, px[r], py[r], pz[r], phi0[r], alpha[r],
+                                       h0_world[r], s_r[r], cut[r], (*_THETA_RULES[j], xv, wv))
     return np.maximum(e, 0.0)
 
 
+def _theta_order(alpha: FloatArray, ratio: FloatArray) -> NDArray[np.intp]:
+    """Index in _THETA_ORDERS of the θ order a segment of half-angle α seen from r = ratio·R
+    needs (not yet capped at its tier's): the poles at |Im θ| >= ln(r/R) over θ ∈ [0, α]."""
+    a = 2.0 * np.log(ratio) / np.fmax(alpha, 1e-300)   # α = 0: no segment, any order
+    need = 8.5 / np.log10(a + np.sqrt(1.0 + a * a))
+    return np.maximum(np.searchsorted(_THETA_ORDERS, need, side="left"),
+                      np.searchsorted(_THETA_ALPHA_MAX, alpha, side="left"))
+
+
 def _vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2):
-    """The two terms (t1, t2) of E/(π Le) for a disk wholly above the receiver's plane.
+    """The two terms (t1, t2) of E/(π Le) for a disk wholly above the receiver's plane, and
+    |t2x| + |t2y| (t2's parts from nx px and ny py).
 
     Coordinates within 1e-150 … 1e150 m: the squares neither overflow nor underflow, so
     B = √(pz² + (ρ − R)²) √(pz² + (ρ + R)²) needs no hypot; B > 0 since pz > 0 here.
@@ -438,8 +489,11 @@ def _vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2):
     f_par = np.where(c > 0.0, 2.0 * big_r**2 * pz2 / (b * (b + np.abs(c))),
                      (b - c) / (2.0 * b))
     t1 = -nz * f_par
-    t2 = -2.0 * big_r**2 * pz * (nx * px + ny * py) / (b * (a + b))
-    return t1, t2
+    scale = 2.0 * big_r**2 * pz / (b * (a + b))
+    t2 = -scale * (nx * px + ny * py)
+    # |t2x| + |t2y|: t2's own terms, whose cancellation the far-field test counts too (a normal
+    # nearly at right angles to the in-plane offset).
+    return t1, t2, scale * (np.abs(nx * px) + np.abs(ny * py))
 
 
 def _segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0, s_r):
@@ -542,9 +596,10 @@ def _segment_quadrature_block(big_r, px, py, pz, phi0, alpha, h0, s_r, is_cut, r
     rs = big_r * st
     # Across the column the node is (xc, yc) + v rs (−sin φ0, cos φ0), so its squared distance
     # is the quadratic r² = q0 + q1 v + q2 v² in v. Its terms sum to at most 9 r² at the
-    # nearest allowed distance (3R for the disk, 8 half-chords for a small segment), so the
-    # rounding of r² stays within a few ulps. The Gauss–Legendre nodes come in pairs ±v with
-    # equal weights (and v = 0 for an odd order): r² = S ± T with S = q0 + q2 v², T = q1 v.
+    # nearest allowed distance (3R for the disk) and to a few r² for a segment (1.25 of its
+    # radii), so the rounding of r² stays within a few ulps. The Gauss–Legendre nodes come in
+    # pairs ±v with equal weights (and v = 0 for an odd order): r² = S ± T with S = q0 + q2 v²,
+    # T = q1 v.
     q0 = xc * xc + yc * yc + (pz * pz)[:, None]
     # (yc cos φ0 − xc sin φ0) = px sin φ0 − py cos φ0: the R cos θ terms cancel exactly.
     q1 = rs * (2.0 * (px[:, None] * sp - py[:, None] * cp))

@@ -25,6 +25,7 @@ HORIZON = json.loads((DATA / "polygon_horizon_reference.json").read_text())
 RECT = json.loads((DATA / "rect_reference.json").read_text())
 DISK = json.loads((DATA / "disk_reference.json").read_text()) \
     + json.loads((DATA / "disk_sliver_reference.json").read_text())
+FAR = json.loads((DATA / "disk_far_reference.json").read_text())
 
 
 @pytest.fixture
@@ -102,6 +103,18 @@ def test_compiled_contour_redoes_the_receivers_it_flags(compiled):
 
 @pytest.mark.parametrize("case", DISK, ids=[c["label"] for c in DISK])
 def test_compiled_disk_matches_quadrature_of_defining_integral(compiled, case):
+    light = DiskLight(case["center"], case["normal"], case["radius"], radiance=1.0,
+                      sides=case["sides"])
+    got = light.irradiance(case["p"], case["n"])[0]
+    assert got == pytest.approx(case["expected"], rel=case["rtol"], abs=1e-300)
+
+
+@pytest.mark.parametrize("case", FAR, ids=[c["label"] for c in FAR])
+def test_compiled_disk_quadrature_tiers_hold_at_their_lower_ends(compiled, monkeypatch, case):
+    import radiometry.lights.disk as disk_module
+
+    monkeypatch.setattr(disk_module, "CANCELLATION_LIMIT", 0.0)
+    monkeypatch.setattr(disk_module, "FAR_CONTOUR_LIMIT", 0.0)
     light = DiskLight(case["center"], case["normal"], case["radius"], radiance=1.0,
                       sides=case["sides"])
     got = light.irradiance(case["p"], case["n"])[0]
