@@ -22,7 +22,7 @@ sides); occluders between them (opaque lights, other surfaces) are left to the s
 clips them exactly.
 
 Costs are rough: closed forms ~1e-7 s per point and light, adaptive quadrature ~1e-4 s per point,
-radiosity ≈ 0.13 s + 1.5e-7 s × N² for N unknowns (dense assembly dominates), with
+radiosity ≈ 0.12 s + 1.8e-7 s × N² for N unknowns (dense assembly dominates), with
 N ≈ 244 − 3.5 d + 10.5 d² per surface for d = log10(1/tol) digits (both fitted to the
 measurements in docs/performance.md on ``problems/bonus2.toml``, tol 1e-4 … 1e-12).
 """
@@ -47,7 +47,7 @@ GEOMETRY_RTOL = 1e-12
 #: Rough costs [s] used for the expected-cost column.
 SECONDS_PER_CLOSED_FORM_POINT = 1e-7
 SECONDS_PER_QUADRATURE_POINT = 1e-4
-RADIOSITY_SECONDS = (0.13, 1.5e-7)   # (fixed, per unknown²)
+RADIOSITY_SECONDS = (0.12, 1.8e-7)   # (fixed, per unknown²)
 #: Unknowns per reflecting surface as a polynomial in the digits d = log10(1/tol).
 UNKNOWNS_PER_SURFACE = (244.0, -3.5, 10.5)
 

@@ -96,7 +96,8 @@ def _log_rho(foot: FloatArray, dist: FloatArray, lo: FloatArray, hi: FloatArray)
 
 def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatArray,
                   mesh: Mesh, occluders: list[LinePiece], tol: float = 1e-16,
-                  modes: bool = False) -> tuple[FloatArray, FloatArray | None]:
+                  modes: bool = False, nystrom_mask: bool = False, defect: bool = False,
+                  singular: tuple[FloatArray, NDArray[np.intp]] | None = None) -> tuple:
     """Matrix (M, nodes) mapping node radiosities of one source surface to irradiance at x.
 
     Parameters
@@ -115,6 +116,20 @@ def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatA
         Target relative quadrature error of each entry [1].
     modes : bool
         Whether to return the mode moments below (else None).
+    nystrom_mask : bool
+        Whether to return, third and fourth, which elements each receiver integrates by their
+        Gauss nodes (a boolean (M, elements) array), and for the others (with ``defect``, else
+        None) the receivers, elements and the Legendre moments ∫ K P_j(u(y)) dy over the
+        visible part for j ≤ 2q + 2 (q the element's order, zero beyond): a tuple
+        (receiver (n,), element (n,), moments (n, 2 q_max + 3), singular moments (n,)), one row
+        per receiver and element, for measuring the interpolation error on those elements.
+    defect : bool
+        See ``nystrom_mask``.
+    singular : (ndarray (elements,), ndarray of int (elements,)), optional
+        With ``defect``: an exponent λ > 0 and an end (−1 for a, +1 for b) for the elements
+        that touch a singular point (0 and 0 elsewhere); their singular moment is
+        ∫ K t^λ dy over the visible part, t the distance from that end over the element's
+        length (0 for the other elements).
 
     Returns
     -------
@@ -160,6 +175,10 @@ def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatA
     product = seen & ~nystrom
     moments = np.zeros((m, mesh.size)) if modes else None
     if not np.any(product):
+        if nystrom_mask:
+            empty = (np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros((0, 1)),
+                     np.zeros(0))
+            return out, moments, nystrom, (empty if defect else None)
         return out, moments
     ti, ei, pi = np.nonzero(product[:, :, None] & pos)
     plo, phi = ov_lo[ti, ei, pi], ov_hi[ti, ei, pi]
@@ -176,12 +195,13 @@ def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatA
     ea, eb = a[ei], b[ei]
     u_loc = (2.0 * sq - (ea + eb)[:, None]) / (eb - ea)[:, None]
     q_max = int(np.max(q_el))
-    mom = np.empty((ti.size, q_max + 1))
+    j_max = 2 * q_max + 2 if (defect and nystrom_mask) else q_max
+    mom = np.empty((ti.size, j_max + 1))
     p_prev, p_cur = np.ones_like(u_loc), u_loc
     mom[:, 0] = kq.sum(axis=1)
-    for j in range(1, q_max + 1):
+    for j in range(1, j_max + 1):
         mom[:, j] = np.einsum("ij,ij->i", kq, p_cur)
-        if j < q_max:
+        if j < j_max:
             p_prev, p_cur = p_cur, ((2 * j + 1) * u_loc * p_cur - j * p_prev) / (j + 1)
     first = ti * mesh.size + mesh.offsets[ei]      # flat index of each piece's first node
     index, weight = [], []
@@ -196,7 +216,26 @@ def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatA
         # The first neglected mode P_q of each piece's element, in its first node's column.
         moments.reshape(-1)[:] = np.bincount(first, weights=mom[np.arange(ti.size), q_el],
                                              minlength=m * mesh.size)
-    return out + flat.reshape(m, mesh.size), moments
+    out += flat.reshape(m, mesh.size)
+    if not nystrom_mask:
+        return out, moments
+    pairs = None
+    if defect:
+        # Sum the pieces of each (receiver, element); zero the degrees beyond 2q + 2.
+        key, inv = np.unique(ti * a.size + ei, return_inverse=True)
+        high = np.zeros((key.size, j_max + 1))
+        np.add.at(high, inv, np.where(np.arange(j_max + 1)[None, :] <= 2 * q_el[:, None] + 2,
+                                      mom, 0.0))
+        sing = np.zeros(key.size)
+        if singular is not None:
+            lam, end = singular[0][ei], singular[1][ei]
+            on = np.nonzero(lam > 0.0)[0]
+            if on.size:
+                t = np.clip(0.5 * (1.0 + end[on, None] * (-u_loc[on])), 0.0, 1.0)
+                np.add.at(sing, inv[on], np.einsum("ij,ij->i", kq[on],
+                                                   t ** lam[on, None]))
+        pairs = (key // a.size, key % a.size, high, sing)
+    return out, moments, nystrom, pairs
 
 
 @cache

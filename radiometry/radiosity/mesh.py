@@ -105,30 +105,6 @@ class Mesh:
             cols = self.offsets[ee][:, None] + np.arange(q)[None, :]
             yield int(q), rows, cols, phi
 
-    def interpolation_error(self, values: FloatArray) -> FloatArray:
-        """Estimated interpolation error of each element, repeated on its nodes: (nodes, C).
-
-        For a function analytic in a Bernstein ellipse the Legendre coefficients c_j fall
-        geometrically, so the first neglected one is about c_{q−1}² / c_{q−2}; the estimate is
-        that, bounded by |c_{q−1}| (and |c_{q−1}| itself for two-node elements).
-        """
-        out = np.zeros_like(values)
-        for q in np.unique(self.orders):
-            el = np.nonzero(self.orders == q)[0]
-            u, wt, _ = gauss_legendre(int(q))
-            idx = self.offsets[el][:, None] + np.arange(q)[None, :]
-            v = values[idx]                                      # (n_el, q, C)
-            p = np.polynomial.legendre.legvander(u, int(q) - 1)  # (q, q)
-            coef = np.abs(np.einsum("kj,k,nkc->njc", p, wt, v) * (np.arange(q) + 0.5)[None, :,
-                                                                                       None])
-            last = coef[:, -1, :]
-            if q > 2:
-                prev = coef[:, -2, :]
-                ratio = np.divide(last, prev, out=np.ones_like(last), where=prev > last)
-                last = last * ratio
-            out[idx] = last[:, None, :]
-        return out
-
     def interpolate(self, values: FloatArray, s: FloatArray) -> FloatArray:
         """The piecewise polynomial with node values (nodes,) or (nodes, C) at s (N,)."""
         e = self.locate(s)

@@ -12,31 +12,40 @@ integration where a shadow boundary crosses an element (:mod:`.form_factors`), a
 by ``np.linalg.solve(I − ρA, ρE)`` — never an inverse, never a division by ρ, so black surfaces
 are fine — or by GMRES beyond :data:`DENSE_LIMIT` unknowns.
 
-It is solved twice, on a coarse and on a fine discretisation (one more node per element
-everywhere, finer corner grading, longer meshed half-lines). The fine solution is returned; the
-error estimate at a point x is the fine operator applied to the magnitude of the difference of
-the two radiosities at the fine nodes (the coarse one evaluated there by its own Nyström formula),
-plus the interpolation error of the elements that x integrates by product integration (seen in
-part, or too close for their Gauss nodes): there B enters through the polynomial P through the
-element's q nodes, B − P ≈ c_q L_q, and the term is 2 Σ |c_q| |∫ K L_q| over the visible parts,
-with |c_q| measured as |B − P| at the element's ends (B there by the Nyström formula); then a
-bound on the unmeshed far tail of half-lines, and a rounding term. It measures the coarse
-level's error, so it bounds the returned fine solution's error at every point. Measured against
-much finer solves and the independent Neumann reference (tests: Bonus 2 and its grey,
-both-sided, transparent and near-corner variants at tol 1e-4 … 1e-7), the estimate is never
-below the true error, and its largest relative value over a surface is 2 to 100 times the
-largest relative true error there (5–92× over tol 1e-4 … 1e-10 in those scenes, on points that
-include the corner, where the true error is largest). On points away from the corner the ratio
-can reach several hundred (689× measured on the near-corner scene at tol 1e-7 over
-s ∈ [0.01, 10]): the estimate is the coarse level's error, and where the fine level happens to
-be a thousand times better than the coarse one it cannot see that. Scaling the estimate
-down by a factor, or taking the coarse level closer to the fine one, was measured to break the
-bound (by up to 2.7×) and is not done.
+The error estimate is a bound on the residual of the Nyström interpolant. With B the node
+values, B_N(y) = ρ (E_d(y) + (K_N B)(y)) at any y (K_N the rule the operator rows use at y:
+Gauss nodes on elements seen whole and from afar, product integration of the polynomial P
+through the nodes elsewhere) equals B at the nodes, and the error e = B_exact − B_N solves
+e = ρ K e + ρ τ with the quadrature defect τ = (K − K_N) B_N. The kernel is ≥ 0, so
+|e| ≤ (I − ρK)⁻¹ ρ |τ|, and the irradiance error at x is (K e)(x) + τ(x). The defect is
+measured per element, with B_N evaluated at a richer set of points by the Nyström formula: the
+q + DEFECT_EXTRA Gauss nodes of each element and its ends. On an element integrated by its q
+Gauss nodes the defect is G'(K B_N) − G(K B_N), G' the richer Gauss rule; on a product-
+integrated one it is ∫ K (B_N − P) over the visible part, B_N − P being the polynomial that
+vanishes at the nodes and takes the measured values at the richer points and the ends,
+integrated against the kernel by its Legendre moments. On an element at a corner, where
+B ≈ α + c t^λ (t the distance from the corner over the element's length, λ the corner
+exponent), the singular part c (t^λ − I_q t^λ) is integrated against the kernel too (its
+moment ∫ K t^λ alongside the Legendre ones), c fitted to the element's points; and at an end
+on another surface's line, where the Nyström formula gives the edge-on value, not the limit,
+B is the fitted α. The sum of the magnitudes, times DEFECT_SAFETY, plus ENTRY_SAFETY times the
+accuracy of the operator entries (quad_tol) times |A| |B|, bounds |τ| at the nodes (with the
+far-tail bound added); one more solve with the same matrix, (I − ρA) ε = ρ|τ|, bounds |e| at
+the nodes, and the estimate at x is DEFECT_SAFETY Σ |τ_element(x)| + |rows(x)| ε, plus the
+entries' accuracy, a bound on the unmeshed far tail of half-lines and a rounding term. At a
+corner point itself the returned value is the limit, extrapolated from the nearest element's
+node values of the irradiance; its estimate is the interpolated node bound plus CORNER_SAFETY
+times the extrapolation error of the singular part c s^λ fitted to them. Measured against
+solves at tol 1e-14 on problems/bonus2.toml and its variants (floor and wall, 1000 points in
+[0.01, 10] plus the corner and points 1e-12 … 1e-3 from it, tol 1e-4 … 1e-12), the estimate is
+never below the true error (at least 1.98 times it), and its largest relative value over a
+surface is 2 to 35 times the largest relative true error there (mostly about 2: the defect is
+measured on the returned discretisation itself, not inferred from another one).
 
-``tol`` steers the discretisation by feedback (:func:`solve_interreflection`): the pair is
+``tol`` steers the discretisation by feedback (:func:`solve_interreflection`): the problem is
 solved for the level tolerance START_FACTOR·tol; the estimate is evaluated at probe points of
 every surface (within INDICATOR_RANGE scene sizes, where E is above INDICATOR_FLOOR of the
-surface's peak); only when it misses tol is the pair solved again, finer by the shortfall.
+surface's peak); only when it misses tol is it solved again, finer by the shortfall.
 
 With ρ = 1 everywhere the equation still has a unique solution as long as some light escapes
 (to the open sky, or onto a black light); the solver checks the spectral radius of ρA and raises
@@ -55,7 +64,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 
 from radiometry.lights.strip import StripLight
-from radiometry.radiosity.form_factors import direct_irradiance, kernel, operator_rows
+from radiometry.radiosity.form_factors import direct_irradiance, kernel, line_kernel, operator_rows
 from radiometry.radiosity.geometry import LinePiece, line_breakpoints
 from radiometry.radiosity.mesh import Mesh, build_mesh, gauss_legendre
 from radiometry.surfaces import Surface
@@ -69,14 +78,24 @@ FloatArray = NDArray[np.float64]
 #: Above this many unknowns the system is solved by GMRES instead of LU.
 DENSE_LIMIT = 600
 
-#: Level tolerance of the coarse solve, relative to the fine one's [1].
+#: Level tolerance of the reference level that sets the orders, relative to tol [1] (see
+#: :func:`levels_for`).
 COARSE_FACTOR = 10.0
-#: Factor on the interpolation error of product-integrated elements (for the Legendre terms
-#: beyond the first neglected one, which is measured) [1].
-INTERPOLATION_SAFETY = 2.0
+#: Nodes per element of the richer Gauss rule that measures the quadrature defect, beyond the
+#: element's own order.
+DEFECT_EXTRA = 1
+#: Factor on the measured quadrature defect [1] (for the richer rule's own error and the
+#: interpolation beyond the measured points).
+DEFECT_SAFETY = 2.0
+#: Factor on the accuracy of the operator entries (Level.quad_tol, relative) [1].
+ENTRY_SAFETY = 10.0
+#: Relative residual of the iterative solve for the error bound at the nodes [1].
+BOUND_RTOL = 1e-6
+#: Factor on the measured singular part of the extrapolation to a corner [1].
+CORNER_SAFETY = 3.0
 #: First level tolerance, relative to the requested tol [1] (see :func:`solve_interreflection`).
 START_FACTOR = 5.0
-#: Re-solves allowed when the first pair's error estimate misses tol.
+#: Re-solves allowed when the first solve's error estimate misses tol.
 MAX_REFINE = 2
 #: Extent of the feedback's check, in scene sizes from each surface's origin [1].
 INDICATOR_RANGE = 10.0
@@ -118,12 +137,13 @@ def _level(tol: float) -> Level:
 
 
 def levels_for(tol: float) -> tuple[Level, Level]:
-    """Coarse and fine discretisations for a target relative error ``tol`` [1]."""
+    """Coarse and fine discretisations for a target relative error ``tol`` [1]; the solver
+    uses the fine one."""
     if not (np.isfinite(tol) and tol > 0.0):
         raise ValueError(f"solve_interreflection.tol must be a finite number > 0, got {tol!r}")
     coarse, fine = _level(tol * COARSE_FACTOR), _level(tol)
-    # The fine level is richer everywhere, also where hp-grading lowers the orders, so that the
-    # difference of the two solutions measures the coarse error on every element.
+    # The fine level is richer everywhere, also where hp-grading lowers the orders (at least
+    # one node per element more than the coarse one, and three nodes on hp-graded elements).
     fine = dataclasses.replace(fine, order=max(fine.order, coarse.order + 1),
                                min_order=coarse.min_order + 1)
     return coarse, fine
@@ -183,6 +203,21 @@ class _Discretisation:
     matrix: FloatArray      # (N, N) operator A
     direct: FloatArray      # (N, C) direct irradiance at the nodes [W m^-2]
     radiosity: FloatArray   # (N, C) [W m^-2]
+    masks: list[dict]       # per part i: {j: its receivers' element masks and moments}
+
+
+@dataclass(frozen=True)
+class _Richer:
+    """The (q + DEFECT_EXTRA)-point Gauss rule on every element of one part, with the Nyström
+    interpolant B_N = ρ (E_d + K_N B) at its nodes."""
+
+    s: FloatArray                 # (K,) nodes [m]
+    w: FloatArray                 # (K,) weights [m]
+    offsets: NDArray[np.intp]     # (E + 1,) first node of each element
+    radiosity: FloatArray         # (K, C) [W m^-2]
+    residual: FloatArray          # (E, 2 q_max + 3, C) Legendre coefficients of B_N − P
+    singular: FloatArray          # (E, C) c of B ≈ α + c t^λ on elements at a corner, else 0
+    singular_poly: FloatArray     # (E, q_max) Legendre coefficients of the interpolant of t^λ
 
 
 def _as_channels(e: FloatArray, channels: int) -> FloatArray:
@@ -212,10 +247,10 @@ class Interreflection:
     channels: int
     rgb: bool
     scale: float
-    _coarse: _Discretisation = field(repr=False)
     _fine: _Discretisation = field(repr=False)
-    _delta: FloatArray = field(repr=False)  # |B_fine − B_coarse| at the fine nodes, (N, C)
-    _interp: FloatArray = field(repr=False)  # |c_q| of B_fine per element, on its nodes (N, C)
+    _richer: list[_Richer] = field(repr=False)
+    _bound: FloatArray = field(repr=False)   # bound on |B − B_N| at the nodes, (N, C)
+    _node_err: FloatArray = field(repr=False)  # bound on the E_ind error at the nodes, (N, C)
 
     @property
     def unknowns(self) -> int:
@@ -246,8 +281,8 @@ class Interreflection:
             ``err_est`` [W m^-2] bounds the absolute error of E_direct + E_indirect.
         """
         e_dir, e_ind, parts = self._evaluate_parts(surface, s)
-        est = parts["discretisation"] + parts["interpolation"] \
-            + parts["corner"] + parts["tail"] + parts["rounding"]
+        est = parts["quadrature"] + parts["interpolation"] + parts["propagated"] \
+            + parts["entries"] + parts["corner"] + parts["tail"] + parts["rounding"]
         if not self.rgb:
             return e_dir[:, 0], e_ind[:, 0], est[:, 0]
         return e_dir, e_ind, est
@@ -266,34 +301,43 @@ class Interreflection:
         nx = surf.normals(s.size)
         e_dir = _direct(self.lights, self._fine.parts, i, x, nx, self.channels)
         fine = self._fine
-        rows, modes = _rows(fine.parts, i, x, nx, self.lights, fine.level.quad_tol,
-                            modes=True)
+        rows, masks = _rows(fine.parts, i, x, nx, self.lights, fine.level.quad_tol,
+                            masks=True)
         e_ind = rows @ fine.radiosity
-        # The coarse level's error, carried to x by the fine operator, and the interpolation
-        # error of the fine polynomials on product-integrated elements: about c_q L_q on each
-        # (c_q the first neglected Legendre coefficient, estimated per element), integrated
-        # against the kernel over the visible part; summed in magnitude over the elements.
-        disc = rows @ self._delta
-        interp = INTERPOLATION_SAFETY * (np.abs(modes) @ self._interp)
+        # The quadrature defect τ(x) = ((K − K_N) B_N)(x) of the rule x uses, measured per
+        # element (:func:`_quadrature_defect`) and summed in magnitude, then the radiosity's own
+        # error |B − B_N| ≤ (I − ρK)⁻¹ ρ|τ| (bounded at the nodes) carried to x.
+        quad, interp = _quadrature_defect(fine.parts, i, x, nx, rows, masks, fine.radiosity,
+                                          self._richer)
+        quad *= DEFECT_SAFETY
+        interp *= DEFECT_SAFETY
+        disc = np.abs(rows) @ self._bound
+        entries = ENTRY_SAFETY * fine.level.quad_tol * (np.abs(rows) @ np.abs(fine.radiosity))
         corner_term = np.zeros_like(disc)
         # At a corner the receiver lies on another surface's line: the integral there is 0 (an
         # edge-on view) but its limit along the surface is not; return the limit, extrapolated
-        # from the nearest element (of length h_min, so its error is about h_min).
+        # from the nearest element (of length h_min).
         corner = _on_other_line(self.surfaces, i, x)
         if np.any(corner):
             part = fine.parts[i]
-            nodes_x = part.meshed.point(part.mesh.s)
-            nodes_n = surf.normals(part.mesh.size)
-            at_nodes = _rows(fine.parts, i, nodes_x, nodes_n, self.lights,
-                             fine.level.quad_tol)[0]
-            e_ind[corner] = part.mesh.interpolate(at_nodes @ fine.radiosity, s[corner])
+            sl = slice(part.offset, part.offset + part.mesh.size)
+            at_nodes = fine.matrix[sl] @ fine.radiosity
+            e_ind[corner] = part.mesh.interpolate(at_nodes, s[corner])
             h = float(part.mesh.b[0] - part.mesh.a[0]) / self.scale
-            disc[corner] = part.mesh.interpolate(at_nodes @ self._delta, s[corner])
+            disc[corner] = part.mesh.interpolate(self._node_err[sl], s[corner])
             interp[corner] = 0.0
-            # The corner term B ~ c·s·log s (c ~ B / scene size) limits the extrapolation.
-            corner_term[corner] = 10.0 * h * abs(np.log(h)) * np.max(np.abs(fine.radiosity),
-                                                                      axis=0)
-        parts = {"discretisation": disc, "interpolation": interp, "corner": corner_term,
+            quad[corner] = 0.0
+            entries[corner] = 0.0
+            # The corner term B ~ c·s·log s (c ~ B / scene size) limits the extrapolation,
+            # and the singular part c·|s − s_c|^λ, measured on the element's nodes.
+            lam = min([lm for _, lm in part.corners], default=1.0)
+            if lam >= 1.0:
+                corner_term[corner] = 10.0 * h * abs(np.log(h)) \
+                    * np.max(np.abs(fine.radiosity), axis=0)
+            corner_term[corner] += CORNER_SAFETY * _extrapolation_error(part, at_nodes,
+                                                                        s[corner])
+        parts = {"quadrature": quad, "interpolation": interp, "propagated": disc,
+                 "entries": entries, "corner": corner_term,
                  "tail": _tail_bound(fine.parts, i, x, nx, fine.radiosity),
                  "rounding": 1e-14 * (np.abs(e_dir) + np.abs(e_ind)) + 1e-300}
         return e_dir, e_ind, parts
@@ -385,24 +429,212 @@ def _direct(lights: list[StripLight], parts: list[_Part], i: int, x: FloatArray,
 
 
 def _rows(parts: list[_Part], i: int, x: FloatArray, nx: FloatArray,
-          lights: list[StripLight], quad_tol: float, modes: bool = False
-          ) -> tuple[FloatArray, FloatArray | None]:
-    """Operator rows (M, N) from all surfaces' nodes to receivers x on surface i, and (if
-    ``modes``, else None) the moments of the first neglected Legendre mode of product-integrated
-    elements (M, N) (see :func:`~radiometry.radiosity.form_factors.operator_rows`)."""
+          lights: list[StripLight], quad_tol: float, masks: bool = False):
+    """Operator rows (M, N) from all surfaces' nodes to receivers x on surface i; with
+    ``masks``, second, {j: (which elements of surface j each x integrates by their Gauss nodes,
+    (M, E_j), and the Legendre moments of the others)} (see
+    :func:`~radiometry.radiosity.form_factors.operator_rows`)."""
     size = sum(p.mesh.size for p in parts)
     out = np.zeros((x.shape[0], size))
-    moments = np.zeros((x.shape[0], size)) if modes else None
+    found: dict[int, tuple] = {}
     for j, src in enumerate(parts):
         if j == i:
             continue  # a flat surface does not see itself
         occ = _occluders(parts, lights, {i, j})
         sl = slice(src.offset, src.offset + src.mesh.size)
-        out[:, sl], mom = operator_rows(x, nx, src.meshed, src.surface.normal, src.mesh, occ,
-                                        tol=quad_tol, modes=modes)
-        if moments is not None:
-            moments[:, sl] = mom
-    return out, moments
+        res = operator_rows(x, nx, src.meshed, src.surface.normal, src.mesh, occ,
+                            tol=quad_tol, nystrom_mask=masks, defect=masks,
+                            singular=_singular_elements(src) if masks else None)
+        out[:, sl] = res[0]
+        if masks:
+            found[j] = (res[2], res[3])
+    return (out, found) if masks else out
+
+
+def _quadrature_defect(parts: list[_Part], i: int, x: FloatArray, nx: FloatArray,
+                       rows: FloatArray, masks: dict, radiosity: FloatArray,
+                       richer: list[_Richer]) -> tuple[FloatArray, FloatArray]:
+    """The quadrature defect ((K − K_N) B_N)(x), per element in magnitude, summed: (M, C) for
+    the elements x integrates by their Gauss nodes and (M, C) for the product-integrated ones.
+
+    On the first, G'(K B_N) − G(K B_N): G the element's q-point Gauss rule (the operator rows),
+    G' the richer one of :class:`_Richer`, with the Nyström interpolant B_N at its nodes; its
+    own error is smaller by about ρ^(−2·DEFECT_EXTRA). On the others the rows integrate the
+    polynomial P through the nodes exactly over the visible part, so the defect is ∫ K (B_N − P):
+    B_N − P vanishes at the nodes and is known at the richer nodes and the element's ends, and
+    the polynomial through those values (:attr:`_Richer.residual`) is integrated against the
+    kernel by its Legendre moments.
+    """
+    channels = radiosity.shape[1]
+    gauss = np.zeros((x.shape[0], channels))
+    product = np.zeros((x.shape[0], channels))
+    for j, src in enumerate(parts):
+        if j == i or j not in masks:
+            continue
+        mask, pairs = masks[j]
+        r = richer[j]
+        if pairs is not None and pairs[0].size:
+            pt, pe, pm, psing = pairs
+            val = np.einsum("pj,pjc->pc", pm, r.residual[pe, :pm.shape[1]])
+            np.add.at(product, pt, np.abs(val))
+            # On elements at a corner, the singular part c (t^λ − I_q t^λ) besides.
+            on = np.nonzero(np.any(r.singular[pe] != 0.0, axis=1))[0]
+            if on.size:
+                q = min(pm.shape[1], r.singular_poly.shape[1])
+                sing = psing[on] - np.einsum("pj,pj->p", pm[on, :q],
+                                             r.singular_poly[pe[on], :q])
+                np.add.at(product, pt[on], np.abs(r.singular[pe[on]] * sing[:, None]))
+        if not np.any(mask):
+            continue
+        live = np.nonzero(np.any(mask, axis=1))[0]
+        kz = line_kernel(x[live], nx[live], src.meshed, src.surface.normal, r.s[None, :]) \
+            * r.w[None, :]
+        sl = slice(src.offset, src.offset + src.mesh.size)
+        blk = rows[live, sl]
+        m = mask[live]
+        for c in range(channels):
+            hi = np.add.reduceat(kz * r.radiosity[None, :, c], r.offsets[:-1], axis=1)
+            lo = np.add.reduceat(blk * radiosity[sl, c][None, :], src.mesh.offsets[:-1],
+                                 axis=1)
+            gauss[live, c] += np.sum(np.where(m, np.abs(hi - lo), 0.0), axis=1)
+    return gauss, product
+
+
+def _singular_elements(part: _Part) -> tuple[FloatArray, NDArray[np.intp]]:
+    """Corner exponent λ < 1 (else 0) and corner end (−1 at a, +1 at b, else 0) per element."""
+    mesh = part.mesh
+    lam = np.zeros(mesh.a.size)
+    end = np.zeros(mesh.a.size, dtype=np.intp)
+    for s_c, lm in part.corners:
+        if lm >= 1.0:
+            continue
+        tol = 1e-9 * (mesh.b - mesh.a)
+        for side, edge in ((-1, mesh.a), (1, mesh.b)):
+            hit = np.abs(edge - s_c) <= tol
+            lam = np.where(hit, lm, lam)
+            end = np.where(hit, side, end)
+    return lam, end
+
+
+def _singular_parts(part: _Part, own: FloatArray, b_rich: FloatArray,
+                    rich_off: NDArray[np.intp]) -> tuple[FloatArray, FloatArray]:
+    """On the elements at a corner (:func:`_singular_elements`): c of B ≈ α + c t^λ fitted to
+    the element's nodes and richer nodes (t the distance from the corner over the element's
+    length), (E, C), and the Legendre coefficients of the polynomial through t^λ at the
+    element's Gauss nodes, (E, q_max)."""
+    mesh = part.mesh
+    lam, end = _singular_elements(part)
+    coef = np.zeros((mesh.a.size, own.shape[1]))
+    poly = np.zeros((mesh.a.size, int(np.max(mesh.orders))))
+    for e in np.nonzero(lam > 0.0)[0]:
+        q = int(mesh.orders[e])
+        s_c = mesh.a[e] if end[e] < 0 else mesh.b[e]
+        h = float(mesh.b[e] - mesh.a[e])
+        s_pts = np.concatenate([mesh.s[mesh.offsets[e]:mesh.offsets[e + 1]],
+                                _richer_nodes(part, e)])
+        vals = np.concatenate([own[mesh.offsets[e]:mesh.offsets[e + 1]],
+                               b_rich[rich_off[e]:rich_off[e + 1]]])
+        t = (np.abs(s_pts - s_c) / h) ** lam[e]
+        coef[e] = np.linalg.lstsq(np.stack([np.ones_like(t), t], axis=1), vals,
+                                  rcond=None)[0][1]
+        u = gauss_legendre(q)[0]
+        poly[e, :q] = np.linalg.solve(np.polynomial.legendre.legvander(u, q - 1), t[:q])
+    return coef, poly
+
+
+def _corner_values(part: _Part, own: FloatArray, b_rich: FloatArray, b_end: FloatArray,
+                   usable: NDArray[np.bool_], rich_off: NDArray[np.intp]) -> FloatArray:
+    """B at the element ends (E + 1, C), the ends on another surface's line (corners) replaced by
+    the limit of α + c |s − s_c|^λ fitted to the adjacent element's nodes and richer nodes."""
+    mesh = part.mesh
+    out = b_end.copy()
+    n_el = mesh.a.size
+    ends = np.concatenate([mesh.a, mesh.b[-1:]])
+    for k in np.nonzero(~usable)[0]:
+        e = k if k < n_el else k - 1
+        lam = min(part.corners, key=lambda c: abs(c[0] - ends[k]))[1] if part.corners else 1.0
+        s_pts = np.concatenate([mesh.s[mesh.offsets[e]:mesh.offsets[e + 1]],
+                                _richer_nodes(part, e)])
+        vals = np.concatenate([own[mesh.offsets[e]:mesh.offsets[e + 1]],
+                               b_rich[rich_off[e]:rich_off[e + 1]]])
+        t = (np.abs(s_pts - ends[k]) / float(mesh.b[e] - mesh.a[e])) ** lam
+        design = np.stack([np.ones_like(t), t], axis=1)
+        out[k] = np.linalg.lstsq(design, vals, rcond=None)[0][0]
+    return out
+
+
+def _richer_nodes(part: _Part, e: int) -> FloatArray:
+    mesh = part.mesh
+    u = gauss_legendre(int(mesh.orders[e]) + DEFECT_EXTRA)[0]
+    return 0.5 * (mesh.a[e] + mesh.b[e]) + 0.5 * (mesh.b[e] - mesh.a[e]) * u
+
+
+def _residual_coefficients(part: _Part, own: FloatArray, b_rich: FloatArray,
+                           b_end: FloatArray) -> FloatArray:
+    """Legendre coefficients (E, 2 q_max + 3, C) of B_N − P on each element of a part.
+
+    P is the polynomial through the q Gauss nodes, where B_N − P = 0; B_N is known at the
+    q + DEFECT_EXTRA richer nodes and at the element's two ends (``b_end`` (E + 1, C), see
+    :func:`_corner_values`). The coefficients are those of the polynomial of degree 2q + 2
+    through all these points.
+    """
+    mesh = part.mesh
+    n_el = mesh.a.size
+    channels = own.shape[1]
+    q_max = int(np.max(mesh.orders))
+    out = np.zeros((n_el, 2 * q_max + 3, channels))
+    rich_off = np.concatenate([[0], np.cumsum(mesh.orders + DEFECT_EXTRA)])
+    for q in np.unique(mesh.orders):
+        q = int(q)
+        el = np.nonzero(mesh.orders == q)[0]
+        u_extra = tuple(gauss_legendre(q + DEFECT_EXTRA)[0]) + (-1.0, 1.0)
+        to_extra, from_values = _residual_maps(q, u_extra)
+        nodes = own[mesh.offsets[el][:, None] + np.arange(q)[None, :]]          # (n, q, C)
+        vals = np.concatenate([b_rich[rich_off[el][:, None]
+                                      + np.arange(q + DEFECT_EXTRA)[None, :]],
+                               b_end[el][:, None], b_end[el + 1][:, None]], axis=1)
+        resid = vals - np.einsum("kq,nqc->nkc", to_extra, nodes)
+        out[el, :from_values.shape[0]] = np.einsum("jk,nkc->njc", from_values, resid)
+    return out
+
+
+@cache
+def _residual_maps(q: int, u_extra: tuple[float, ...]) -> tuple[FloatArray, FloatArray]:
+    """For an element of order q and extra points u_extra: the (K, q) matrix giving the values
+    at u_extra of the polynomial through the q Gauss nodes, and the (q + K, K) matrix giving the
+    Legendre coefficients of the polynomial that vanishes at the nodes and takes given values
+    at u_extra."""
+    u_g = gauss_legendre(q)[0]
+    extra = np.array(u_extra)
+    leg = np.polynomial.legendre.legvander
+    to_extra = leg(extra, q - 1) @ np.linalg.inv(leg(u_g, q - 1))
+    allu = np.concatenate([u_g, extra])
+    from_values = np.linalg.inv(leg(allu, allu.size - 1))[:, q:]
+    return to_extra, from_values
+
+
+def _extrapolation_error(part: _Part, values: FloatArray, s: FloatArray) -> FloatArray:
+    """Error of extrapolating ``values`` (nodes, C) to corners s (M,) of the part, (M, C).
+
+    Near a corner s_c the function is about α + c |s − s_c|^λ (λ the corner exponent); c is
+    fitted by least squares to the nodes of the element at s, and the error is c times the
+    interpolant of |s − s_c|^λ through those nodes evaluated at s_c (0 for λ = 1).
+    """
+    mesh = part.mesh
+    out = np.zeros((s.size, values.shape[1]))
+    el = mesh.locate(s)
+    for k, (sp, e) in enumerate(zip(s, el, strict=True)):
+        if e < 0 or not part.corners:
+            continue
+        lam = min(part.corners, key=lambda c: abs(c[0] - sp))[1]
+        cols = np.arange(mesh.offsets[e], mesh.offsets[e + 1])
+        h = float(mesh.b[e] - mesh.a[e])
+        t = (np.abs(mesh.s[cols] - sp) / h) ** lam
+        design = np.stack([np.ones_like(t), t], axis=1)
+        coef = np.linalg.lstsq(design, values[cols], rcond=None)[0]   # (2, C)
+        phi = next(mesh.basis_groups(np.array([e]), np.array([sp])))[3][0]
+        out[k] = np.abs(coef[1]) * abs(float(phi @ t))
+    return out
 
 
 def _on_other_line(surfaces: list[Surface], i: int, x: FloatArray) -> NDArray[np.bool_]:
@@ -417,46 +649,6 @@ def _on_other_line(surfaces: list[Surface], i: int, x: FloatArray) -> NDArray[np
             on |= (cross2(other.direction[None, :], rel) == 0.0) & (along >= 0.0) \
                 & (along <= other.s_max)
     return on
-
-
-def _interpolation_error(parts: list[_Part], lights: list[StripLight], radiosity: FloatArray,
-                         quad_tol: float) -> FloatArray:
-    """First neglected Legendre coefficient |c_q| of each element's radiosity, per node (N, C).
-
-    Measured, not extrapolated from the coefficients before it: B − P ≈ c_q L_q on an element
-    (P the polynomial through its q Gauss nodes, where L_q vanishes) and |L_q(±1)| = 1, so
-    |c_q| is about the larger of |B − P| at the element's two ends, with B there from the
-    Nyström formula ρ (E_d + A B) — as accurate as the nodes. Ends on another surface's line
-    (a corner, where that formula gives the edge-on value, not the limit) are left out; an
-    element with neither end usable keeps the extrapolated estimate
-    (:meth:`~radiometry.radiosity.mesh.Mesh.interpolation_error`).
-    """
-    out = []
-    surfaces = [p.surface for p in parts]
-    channels = radiosity.shape[1]
-    for i, part in enumerate(parts):
-        mesh = part.mesh
-        own = radiosity[part.offset:part.offset + mesh.size]
-        ends = np.unique(np.concatenate([mesh.a, mesh.b]))
-        x = part.surface.point_at(ends)
-        nx = part.surface.normals(ends.size)
-        rows = _rows(parts, i, x, nx, lights, quad_tol)[0]
-        albedo = np.broadcast_to(part.surface.albedo, (channels,))
-        b_end = albedo[None, :] * (_direct(lights, parts, i, x, nx, channels) + rows @ radiosity)
-        usable = ~_on_other_line(surfaces, i, x)
-        est = mesh.interpolation_error(own)                   # fallback, per node
-        n_el = mesh.a.size
-        worst = np.full((n_el, channels), -1.0)
-        for side in (mesh.a, mesh.b):
-            k = np.searchsorted(ends, side)
-            poly = np.zeros((n_el, channels))
-            for _, rws, cols, phi in mesh.basis_groups(np.arange(n_el), side):
-                poly[rws] = np.einsum("nq,nqc->nc", phi, own[cols])
-            gap = np.where(usable[k][:, None], np.abs(b_end[k] - poly), -1.0)
-            worst = np.maximum(worst, gap)
-        per_el = np.where(worst >= 0.0, worst, est[mesh.offsets[:-1]])
-        out.append(np.repeat(per_el, mesh.orders, axis=0))
-    return np.concatenate(out, axis=0)
 
 
 def _tail_bound(parts: list[_Part], i: int, x: FloatArray, nx: FloatArray,
@@ -698,14 +890,17 @@ def _discretise(surfaces: list[Surface], lights: list[StripLight], level: Level,
     size = sum(p.mesh.size for p in parts)
     a = np.zeros((size, size))
     e = np.zeros((size, channels))
+    masks = []
     for i, p in enumerate(parts):
         x = p.meshed.point(p.mesh.s)
         nx = p.surface.normals(p.mesh.size)
-        a[p.offset:p.offset + p.mesh.size] = _rows(parts, i, x, nx, lights, level.quad_tol)[0]
-        e[p.offset:p.offset + p.mesh.size] = _direct(lights, parts, i, x, nx, channels)
+        sl = slice(p.offset, p.offset + p.mesh.size)
+        a[sl], found = _rows(parts, i, x, nx, lights, level.quad_tol, masks=True)
+        masks.append(found)
+        e[sl] = _direct(lights, parts, i, x, nx, channels)
     rho = _albedo_matrix(parts, channels)              # (N, C)
     b = _solve(a, rho, e, parts)
-    return _Discretisation(level, parts, size, a, e, b)
+    return _Discretisation(level, parts, size, a, e, b, masks)
 
 
 def _albedo_matrix(parts: list[_Part], channels: int) -> FloatArray:
@@ -741,7 +936,8 @@ def _check_escape(m: FloatArray, channel: int) -> None:
             f"interreflected irradiance has no finite solution")
 
 
-def _solve(a: FloatArray, rho: FloatArray, e: FloatArray, parts: list[_Part]) -> FloatArray:
+def _solve(a: FloatArray, rho: FloatArray, e: FloatArray, parts: list[_Part],
+           rtol: float = 1e-15, check: bool = True) -> FloatArray:
     n, channels = e.shape
     out = np.zeros_like(e)
     done: dict[bytes, FloatArray] = {}
@@ -751,7 +947,8 @@ def _solve(a: FloatArray, rho: FloatArray, e: FloatArray, parts: list[_Part]) ->
             m = done[key]
         else:
             m = rho[:, c][:, None] * a
-            _check_escape(m, c)
+            if check:
+                _check_escape(m, c)
             done[key] = m
         rhs = rho[:, c] * e[:, c]
         if n <= DENSE_LIMIT:
@@ -762,9 +959,9 @@ def _solve(a: FloatArray, rho: FloatArray, e: FloatArray, parts: list[_Part]) ->
             # product of this size gains nothing and loses much when the cores are busy.
             op = spla.LinearOperator((n, n), dtype=float,
                                      matvec=lambda v, m=m: v - np.einsum("ij,j->i", m, v))
-            sol, info = spla.gmres(op, rhs, rtol=1e-15, atol=0.0, restart=100, maxiter=20)
+            sol, info = spla.gmres(op, rhs, rtol=rtol, atol=0.0, restart=100, maxiter=20)
             resid = float(np.max(np.abs(sol - m @ sol - rhs)))
-            if info != 0 and resid > 1e-13 * float(np.max(np.abs(rhs))):
+            if info != 0 and resid > max(1e-13, 100.0 * rtol) * float(np.max(np.abs(rhs))):
                 warnings.warn(f"solve_interreflection: GMRES stopped at residual {resid:.3g} "
                               f"(info={info})", stacklevel=3)
             out[:, c] = sol
@@ -773,23 +970,70 @@ def _solve(a: FloatArray, rho: FloatArray, e: FloatArray, parts: list[_Part]) ->
     return out
 
 
-def _solve_pair(surfaces: list[Surface], lights: list[StripLight], coarse_level: Level,
-                fine_level: Level, scale: float, channels: int
-                ) -> tuple[_Discretisation, _Discretisation, FloatArray]:
-    """Coarse and fine solves and |B_fine − B_coarse| at the fine nodes, (N, C)."""
-    coarse = _discretise(surfaces, lights, coarse_level, scale, channels)
-    fine = _discretise(surfaces, lights, fine_level, scale, channels)
-    # The coarse radiosity at the fine nodes by its own Nyström formula B = ρ(E_d + A_c B_c).
-    delta = np.zeros_like(fine.radiosity)
-    rho = _albedo_matrix(fine.parts, channels)
-    for i, p in enumerate(fine.parts):
+def _richer_rules(parts: list[_Part]) -> list[tuple[FloatArray, FloatArray,
+                                                   NDArray[np.intp]]]:
+    """(nodes, weights, element offsets) of the (q + DEFECT_EXTRA)-point rules, per part."""
+    out = []
+    for p in parts:
+        mesh = p.mesh
+        q = mesh.orders + DEFECT_EXTRA
+        offsets = np.concatenate([[0], np.cumsum(q)]).astype(np.intp)
+        zs, zw = np.empty(offsets[-1]), np.empty(offsets[-1])
+        mid, half = 0.5 * (mesh.a + mesh.b), 0.5 * (mesh.b - mesh.a)
+        for order in np.unique(q):
+            el = np.nonzero(q == order)[0]
+            u, wt, _ = gauss_legendre(int(order))
+            idx = offsets[el][:, None] + np.arange(order)[None, :]
+            zs[idx] = mid[el][:, None] + half[el][:, None] * u[None, :]
+            zw[idx] = half[el][:, None] * wt[None, :]
+        out.append((zs, zw, offsets))
+    return out
+
+
+def _estimate(surfaces: list[Surface], lights: list[StripLight], fine: _Discretisation,
+              scale: float, channels: int, rgb: bool) -> Interreflection:
+    """The solution with its error bound: the quadrature defect τ = (K − K_N) B_N of the
+    Nyström interpolant at the nodes, and |B − B_N| ≤ (I − ρK)⁻¹ ρ|τ| there."""
+    parts = fine.parts
+    rules = _richer_rules(parts)
+    surf_list = [p.surface for p in parts]
+    richer = []
+    for i, p in enumerate(parts):
+        zs, zw, offsets = rules[i]
+        mesh = p.mesh
+        ends = np.concatenate([mesh.a, mesh.b[-1:]])
+        s_all = np.concatenate([zs, ends])
+        x = p.surface.point_at(s_all)
+        nx = p.surface.normals(s_all.size)
+        rows = _rows(parts, i, x, nx, lights, fine.level.quad_tol)
+        albedo = np.broadcast_to(p.surface.albedo, (channels,))
+        b_n = albedo[None, :] * (_direct(lights, parts, i, x, nx, channels)
+                                 + rows @ fine.radiosity)
+        usable = ~_on_other_line(surf_list, i, x[zs.size:])
+        own = fine.radiosity[p.offset:p.offset + mesh.size]
+        b_end = _corner_values(p, own, b_n[:zs.size], b_n[zs.size:], usable, offsets)
+        resid = _residual_coefficients(p, own, b_n[:zs.size], b_end)
+        sing, sing_poly = _singular_parts(p, own, b_n[:zs.size], offsets)
+        richer.append(_Richer(zs, zw, offsets, b_n[:zs.size], resid, sing, sing_poly))
+    tau = np.zeros_like(fine.radiosity)
+    for i, p in enumerate(parts):
+        sl = slice(p.offset, p.offset + p.mesh.size)
         x = p.meshed.point(p.mesh.s)
         nx = p.surface.normals(p.mesh.size)
-        rows = _rows(coarse.parts, i, x, nx, lights, coarse.level.quad_tol)[0]
-        sl = slice(p.offset, p.offset + p.mesh.size)
-        b_coarse = rho[sl] * (fine.direct[sl] + rows @ coarse.radiosity)
-        delta[sl] = np.abs(fine.radiosity[sl] - b_coarse)
-    return coarse, fine, delta
+        gauss, product = _quadrature_defect(parts, i, x, nx, fine.matrix[sl], fine.masks[i],
+                                            fine.radiosity, richer)
+        # The entries themselves are accurate to quad_tol (relative).
+        entries = ENTRY_SAFETY * fine.level.quad_tol \
+            * (np.abs(fine.matrix[sl]) @ np.abs(fine.radiosity))
+        tau[sl] = DEFECT_SAFETY * (gauss + product) + entries \
+            + _tail_bound(parts, i, x, nx, fine.radiosity)
+    rho = _albedo_matrix(parts, channels)
+    # A bound, not a solution: a relative accuracy of BOUND_RTOL is plenty.
+    bound = np.abs(_solve(fine.matrix, rho, tau, parts, rtol=BOUND_RTOL, check=False)) \
+        * (1.0 + 1e3 * BOUND_RTOL)
+    node_err = tau + np.abs(fine.matrix) @ bound
+    return Interreflection(surfaces, lights, channels, rgb, scale, fine, richer, bound,
+                           node_err)
 
 
 def _probe_points(surface: Surface, scale: float) -> FloatArray:
@@ -860,7 +1104,7 @@ def solve_interreflection(surfaces: list[Surface], lights: list[StripLight],
         any(np.ndim(lt._spectrum) == 1 for lt in lights)
     channels = 3 if rgb else 1
     scale = _scene_scale(surfaces, lights)
-    # tol steers the discretisation by feedback: solve the pair for the level tolerance
+    # tol steers the discretisation by feedback: solve for the level tolerance
     # tol·START_FACTOR, measure the relative error estimate at probe points, and if it misses
     # tol, solve again at a level tolerance scaled by the observed shortfall (the estimate is
     # about proportional to the level tolerance), at most MAX_REFINE times; the solution
@@ -868,12 +1112,9 @@ def solve_interreflection(surfaces: list[Surface], lights: list[StripLight],
     level_tol = tol * START_FACTOR
     previous, best, best_achieved = np.inf, None, np.inf
     for _ in range(MAX_REFINE + 1):
-        coarse_level, fine_level = levels_for(level_tol)
-        coarse, fine, delta = _solve_pair(surfaces, lights, coarse_level, fine_level, scale,
-                                          channels)
-        sol = Interreflection(surfaces, lights, channels, rgb, scale, coarse, fine, delta,
-                              _interpolation_error(fine.parts, lights, fine.radiosity,
-                                                   fine.level.quad_tol))
+        level = levels_for(level_tol)[1]
+        fine = _discretise(surfaces, lights, level, scale, channels)
+        sol = _estimate(surfaces, lights, fine, scale, channels, rgb)
         achieved = _achieved(sol)
         if achieved < best_achieved:
             best, best_achieved = sol, achieved

@@ -86,11 +86,36 @@ def test_error_estimate_is_within_100_times_the_true_error(bonus2_fine, bonus2_a
         assert np.median(est[measurable] / envelope[measurable]) <= 1000.0
 
 
+# The benchmark's points: 1000 along each surface, away from the corner.
+BENCH_POINTS = np.linspace(0.01, 10.0, 1000)
+
+
+def test_error_estimate_is_within_100_times_on_the_benchmark_points(bonus2_fine_solution,
+                                                                   bonus2_at_tol):
+    # The same claims in the benchmark's norm (docs/performance.md): the largest relative
+    # estimate over 1000 points away from the corner against the largest relative error there,
+    # and no point below its error.
+    tol, sol, _ = bonus2_at_tol
+    for surface in ("floor", "wall"):
+        d, i, est = sol.evaluate(surface, BENCH_POINTS)
+        rd, ri, est_ref = bonus2_fine_solution.evaluate(surface, BENCH_POINTS)
+        total, exact = d + i, rd + ri
+        true = np.abs(total - exact)
+        assert np.max(true / exact) > 10.0 * np.max(est_ref / exact)
+        assert np.all(est >= true + est_ref), (tol, surface, BENCH_POINTS[est < true + est_ref])
+        ratio = np.max(est / exact) / np.max(true / exact)
+        assert 1.0 <= ratio <= 100.0, (tol, surface, ratio)
+
+
 VARIANTS = {
     "grey": (lambda: corner(0.5, 0.5), lambda: bonus2_light()),
     "light-near-corner": (corner, lambda: StripLight.from_center((0.4, 0.3), 0.3, 30.0)),
     "both-sides": (corner, lambda: bonus2_light(sides="both")),
     "transparent": (corner, lambda: bonus2_light(opaque=False)),
+    "vertical": (corner, lambda: StripLight.from_center((2.0, 1.5), 1.0, 90.0)),
+    "shelf": (lambda: corner(0.8, 0.9) + (Segment("shelf", (0.5, 1.2), (0.5, 1.8), (1.0, 0.0),
+                                                   0.6),),
+              lambda: StripLight((1.0, 2.0), (1.0, 1.0))),
 }
 
 
@@ -98,7 +123,8 @@ VARIANTS = {
 @pytest.mark.parametrize("name", list(VARIANTS))
 def test_error_estimate_bounds_and_is_within_100_times_on_variants(name, tol):
     # The same two claims on the other scenes of problems/bonus2-*.toml (and a light near the
-    # corner), against a solve 10^4 times finer whose own estimate is checked to be small.
+    # corner, and a shelf: a third, finite surface), against a solve 10^4 times finer whose own
+    # estimate is checked to be small.
     make_surfaces, make_light = VARIANTS[name]
     ref = solve_interreflection(list(make_surfaces()), [make_light()], tol=tol * 1e-4)
     sol = solve_interreflection(list(make_surfaces()), [make_light()], tol=tol)
@@ -110,6 +136,14 @@ def test_error_estimate_bounds_and_is_within_100_times_on_variants(name, tol):
         assert np.all(est_ref < 0.1 * est)
         assert np.all(est >= true + est_ref), (name, tol, surface, POINTS[est < true + est_ref])
         assert np.max(true / exact) > 10.0 * np.max(est_ref / exact)
+        ratio = np.max(est / exact) / np.max(true / exact)
+        assert 1.0 <= ratio <= 100.0, (name, tol, surface, ratio)
+        # And over the benchmark's 1000 points away from the corner.
+        d, i, est = sol.evaluate(surface, BENCH_POINTS)
+        rd, ri, est_ref = ref.evaluate(surface, BENCH_POINTS)
+        total, exact = d + i, rd + ri
+        true = np.abs(total - exact)
+        assert np.all(est >= true + est_ref), (name, tol, surface)
         ratio = np.max(est / exact) / np.max(true / exact)
         assert 1.0 <= ratio <= 100.0, (name, tol, surface, ratio)
 
