@@ -262,13 +262,14 @@ def _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0, s_r, is_cut, t01, wt, x
 
 def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour_limit,
                   far_contour_limit, sliver, tiers, theta_orders, theta_alpha_max, theta_caps,
-                  segment_tiers,
-                  t01s, wts, xvs, wvs, e, redo):  # pragma: no cover - compiled
+                  segment_tiers, t01s, wts, xvs, wvs, n_theta, n_v, e,
+                  redo):  # pragma: no cover - compiled
     """Per receiver, disk._unit_irradiance: the vector form, or the segment's contour, or where
     those cancel too much the θ–v quadrature (``tiers`` the lower distance ratios of the far
-    rules: far tier t with θ order j is entry t·len(theta_orders) + j of t01s, wts, xvs, wvs,
-    j at most theta_caps[t]; ``segment_tiers`` those of the near segments' rules, the entries
-    after them); e not yet clamped at 0. A sliver
+    rules: far tier t with θ order j is row t·len(theta_orders) + j of t01s, wts, xvs, wvs,
+    j at most theta_caps[t]; ``segment_tiers`` those of the near segments' rules, the rows
+    after them; each row padded, its first n_theta or n_v entries the rule); e not yet clamped
+    at 0. A sliver
     (gap < sliver·s_R) is left to the numpy path, which recomputes its gap in double-double:
     redo is True there."""
     for k in numba.prange(p.shape[0]):
@@ -346,8 +347,9 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
             r = t_far * theta_orders.size + min(j, theta_caps[t_far])
         h0w = (n[k, 0] * (center[0] - p[k, 0]) + n[k, 1] * (center[1] - p[k, 1])
                + n[k, 2] * (center[2] - p[k, 2]))
-        e[k] = _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0w, s_r, cut, t01s[r],
-                                wts[r], xvs[r], wvs[r])
+        e[k] = _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0w, s_r, cut,
+                                t01s[r, :n_theta[r]], wts[r, :n_theta[r]], xvs[r, :n_v[r]],
+                                wvs[r, :n_v[r]])
 
 
 if AVAILABLE:
@@ -396,9 +398,20 @@ def disk_contour(p: np.ndarray, n: np.ndarray, center: np.ndarray, frame: np.nda
                   SIDES[sides], far2, cancellation, contour_limit, far_contour_limit, sliver,
                   tiers, theta_orders.astype(np.float64), theta_alpha_max,
                   theta_caps.astype(np.int64),
-                  segment_tiers,
-                  tuple(np.ascontiguousarray(r[0]) for r in every),
-                  tuple(np.ascontiguousarray(r[1]) for r in every),
-                  tuple(np.ascontiguousarray(r[2]) for r in every),
-                  tuple(np.ascontiguousarray(r[3]) for r in every), e, redo)
+                  segment_tiers, *_padded(every), e, redo)
     return e, redo
+
+
+def _padded(rules: list) -> tuple[np.ndarray, ...]:
+    """(θ nodes, θ weights, v nodes, v weights) of every rule as rows of four zero-padded 2D
+    arrays, and the θ and v orders (a tuple of arrays indexed at run time costs the compiler
+    minutes)."""
+    n_theta = np.array([r[0].size for r in rules], dtype=np.int64)
+    n_v = np.array([r[2].size for r in rules], dtype=np.int64)
+    out = []
+    for k, size in ((0, n_theta.max()), (1, n_theta.max()), (2, n_v.max()), (3, n_v.max())):
+        a = np.zeros((len(rules), size))
+        for i, r in enumerate(rules):
+            a[i, :r[k].size] = r[k]
+        out.append(a)
+    return (*out, n_theta, n_v)
