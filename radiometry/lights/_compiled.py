@@ -40,6 +40,33 @@ def enabled(count: int) -> bool:
     return AVAILABLE and count >= MIN_RECEIVERS
 
 
+#: Dekker's splitting constant 2^27 + 1 for float64 (as :data:`radiometry.exact.SPLITTER`).
+SPLITTER = 134217729.0
+
+
+def _two_sum(a, b):  # pragma: no cover - compiled
+    """a + b = s + e exactly (Knuth's TwoSum), s the rounded sum; as exact.two_sum."""
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+def _split(a):  # pragma: no cover - compiled
+    """a = hi + lo, each with at most 26 significant bits; as exact._split."""
+    c = SPLITTER * a
+    hi = c - (c - a)
+    return hi, a - hi
+
+
+def _two_product(a, b):  # pragma: no cover - compiled
+    """a · b = p + e exactly (Dekker's TwoProduct, no fused multiply-add); as
+    exact.two_product."""
+    p = a * b
+    ah, al = _split(a)
+    bh, bl = _split(b)
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
 def _edge_term(ax, ay, bx, by, ex, ey, pz, nx, ny, nz):  # pragma: no cover - compiled
     """β n·unit(a × b) for the edge a → b of z = 0 seen from (0, 0, pz); as polygon._edge_term."""
     cz = ax * by - ay * bx
@@ -353,6 +380,11 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
 
 
 if AVAILABLE:
+    # The error-free transformations, shared by the kernels of _compiled_line and
+    # _compiled_delta.
+    _two_sum = numba.njit(cache=True, inline="always")(_two_sum)
+    _split = numba.njit(cache=True, inline="always")(_split)
+    _two_product = numba.njit(cache=True, inline="always")(_two_product)
     _edge_term = numba.njit(cache=True, inline="always")(_edge_term)
     _local = numba.njit(cache=True, inline="always")(_local)
     _emits = numba.njit(cache=True, inline="always")(_emits)

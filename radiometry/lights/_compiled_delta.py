@@ -19,38 +19,16 @@ import math
 
 import numpy as np
 
-from radiometry.lights._compiled import AVAILABLE, enabled, numba
+from radiometry.lights._compiled import AVAILABLE, _two_product, _two_sum, enabled, numba
 
 __all__ = ["AVAILABLE", "enabled", "point_irradiance", "spot_irradiance",
            "directional_irradiance"]
-
-#: Dekker's splitting constant 2^27 + 1 for float64 (as :data:`radiometry.exact.SPLITTER`).
-SPLITTER = 134217729.0
 
 #: Largest integer exponent raised by repeated squaring (as ``spot._integer_power``).
 MAX_INTEGER_EXPONENT = 64
 
 
-def _two_sum(a, b):  # pragma: no cover - compiled
-    """a + b = s + e exactly (Knuth's TwoSum), s the rounded sum."""
-    s = a + b
-    bb = s - a
-    return s, (a - (s - bb)) + (b - bb)
 
-
-def _split(a):  # pragma: no cover - compiled
-    """a = hi + lo, each with at most 26 significant bits."""
-    c = SPLITTER * a
-    hi = c - (c - a)
-    return hi, a - hi
-
-
-def _two_product(a, b):  # pragma: no cover - compiled
-    """a · b = p + e exactly (Dekker's TwoProduct), p the rounded product."""
-    p = a * b
-    ah, al = _split(a)
-    bh, bl = _split(b)
-    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
 
 
 def _dot_difference(n0, n1, n2, a0, a1, a2, p0, p1, p2):  # pragma: no cover - compiled
@@ -220,9 +198,6 @@ def _directional(n, raw, raw_length, threshold, out):  # pragma: no cover - comp
 
 if AVAILABLE:
     _inline = numba.njit(cache=True, inline="always")
-    _two_sum = _inline(_two_sum)
-    _split = _inline(_split)
-    _two_product = _inline(_two_product)
     _dot_difference = _inline(_dot_difference)
     _cross_norm2_difference = _inline(_cross_norm2_difference)
     _max0 = _inline(_max0)

@@ -18,8 +18,7 @@ import math
 
 import numpy as np
 
-from radiometry.exact import SPLITTER
-from radiometry.lights._compiled import AVAILABLE, SIDES, enabled, numba
+from radiometry.lights._compiled import AVAILABLE, SIDES, _two_product, _two_sum, enabled, numba
 
 __all__ = ["AVAILABLE", "enabled", "line_irradiance"]
 
@@ -29,26 +28,7 @@ _ISOTROPIC = PROFILES["isotropic"]
 _LAMBERTIAN = PROFILES["lambertian"]
 
 
-def _two_sum(a, b):  # pragma: no cover - compiled
-    """a + b = s + e exactly (Knuth's TwoSum); as exact.two_sum."""
-    s = a + b
-    bb = s - a
-    return s, (a - (s - bb)) + (b - bb)
 
-
-def _split(a):  # pragma: no cover - compiled
-    """a = hi + lo with 26-bit halves; as exact._split."""
-    c = SPLITTER * a
-    hi = c - (c - a)
-    return hi, a - hi
-
-
-def _two_product(a, b):  # pragma: no cover - compiled
-    """a · b = p + e exactly (Dekker's TwoProduct, no fused multiply-add); as exact.two_product."""
-    p = a * b
-    ah, al = _split(a)
-    bh, bl = _split(b)
-    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
 
 
 def _cross_component(aj, ak, sj, sk, ej, ek):  # pragma: no cover - compiled
@@ -226,9 +206,6 @@ def _line_irradiance(p, n, a, b, e, length, u, inv_length, inv_length2, m, profi
 
 
 if AVAILABLE:
-    _two_sum = numba.njit(cache=True, inline="always")(_two_sum)
-    _split = numba.njit(cache=True, inline="always")(_split)
-    _two_product = numba.njit(cache=True, inline="always")(_two_product)
     _cross_component = numba.njit(cache=True, inline="always")(_cross_component)
     _horner = numba.njit(cache=True, inline="always")(_horner)
     _fmax0 = numba.njit(cache=True, inline="always")(_fmax0)

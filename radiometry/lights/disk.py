@@ -137,11 +137,19 @@ _QUAD_BLOCK = 512
 #: Gauss–Legendre orders (nθ, nv) of the far-field rule by distance tier r/R >= 3, 4.5, 6, 16
 #: (see the module notes for the bound in each tier).
 _TIERS = ((3.0, 30, 13), (4.5, 23, 10), (6.0, 20, 9), (16.0, 15, 6))
-_RULES = []
-for _lo, _nt, _nv in _TIERS:
-    _xt, _wt = np.polynomial.legendre.leggauss(_nt)
-    _xv, _wv = np.polynomial.legendre.leggauss(_nv)
-    _RULES.append((_lo, 0.5 * (_xt + 1.0), 0.5 * _wt, _xv, _wv))
+
+
+def _product_rules(tiers: tuple) -> list:
+    """(lower ratio, θ nodes on [0, 1], θ weights, v nodes, v weights) per (ratio, nθ, nv)."""
+    out = []
+    for lo, nt, nv in tiers:
+        xt, wt = np.polynomial.legendre.leggauss(nt)
+        xv, wv = np.polynomial.legendre.leggauss(nv)
+        out.append((lo, 0.5 * (xt + 1.0), 0.5 * wt, xv, wv))
+    return out
+
+
+_RULES = _product_rules(_TIERS)
 #: θ orders of the far-field rule for a segment θ ∈ [0, α] shorter than the whole disk: the
 #: smallest with ρ^(−2n) <= 1e-17 for its ρ = a + √(1 + a²), a = 2 ln(r/R)/α (the poles), and
 #: with (0.55 α)^(2n)/(2n)! <= 1e-17 (the trigonometric factors: measured at α = π, 6, 8, 10,
@@ -160,11 +168,7 @@ _THETA_CAPS = np.array([int(np.flatnonzero(_THETA_ORDERS == t[1])[0]) for t in _
 #: Gauss–Legendre orders (nθ, nv) for a circular segment (α <= π/2) at least q of its radii
 #: R sin α from the receiver, by tier q >= 8, 4, 2, 1.25 (module notes).
 _SEGMENT_TIERS = ((8.0, 10, 8), (4.0, 16, 10), (2.0, 28, 16), (1.25, 48, 24))
-_SEGMENT_RULES = []
-for _lo, _nt, _nv in _SEGMENT_TIERS:
-    _xt, _wt = np.polynomial.legendre.leggauss(_nt)
-    _xv, _wv = np.polynomial.legendre.leggauss(_nv)
-    _SEGMENT_RULES.append((_lo, 0.5 * (_xt + 1.0), 0.5 * _wt, _xv, _wv))
+_SEGMENT_RULES = _product_rules(_SEGMENT_TIERS)
 #: The nearest a segment may be seen by the quadrature, in its radii [1].
 NEAR_SEGMENT_RATIO = _SEGMENT_TIERS[-1][0]
 

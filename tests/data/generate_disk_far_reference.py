@@ -10,21 +10,13 @@ Run once from the repository root (well under a minute):
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from reference_polygon_disk import disk_reference  # noqa: E402
-
-HERE = Path(__file__).parent
-
-
-def unit(v):
-    v = np.asarray(v, dtype=float)
-    return v / np.linalg.norm(v)
+from generate_disk_reference import unit, write_references  # noqa: E402
 
 
 def far_cases():
@@ -48,16 +40,7 @@ def far_cases():
 
 
 def main() -> None:
-    out = []
-    for c in far_cases():
-        value = disk_reference(c["center"], c["normal"], c["radius"], c["sides"], c["p"], c["n"],
-                               dps=30)
-        if value == 0.0:                                # the disk behind the receiver's plane
-            continue
-        print(c["label"], repr(value), flush=True)
-        out.append({k: (np.asarray(v).tolist() if isinstance(v, (list, np.ndarray)) else v)
-                    for k, v in c.items()} | {"expected": value})
-    (HERE / "disk_far_reference.json").write_text(json.dumps(out, indent=1))
+    write_references(far_cases(), "disk_far_reference.json", skip_zero=True)
 
 
 if __name__ == "__main__":

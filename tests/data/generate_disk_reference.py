@@ -106,15 +106,23 @@ def disk_cases():
     return cases
 
 
-def main() -> None:
+def write_references(cases, name: str, skip_zero: bool = False) -> None:
+    """Each case with its 30-digit value as "expected", written to tests/data/``name``
+    (cases where the value is 0 left out when ``skip_zero``)."""
     out = []
-    for c in disk_cases():
+    for c in cases:
         value = disk_reference(c["center"], c["normal"], c["radius"], c["sides"], c["p"], c["n"],
                                dps=30)
+        if skip_zero and value == 0.0:
+            continue
         print(c["label"], repr(value), flush=True)
         out.append({k: (np.asarray(v).tolist() if isinstance(v, (list, np.ndarray)) else v)
                     for k, v in c.items()} | {"expected": value})
-    (HERE / "disk_reference.json").write_text(json.dumps(out, indent=1))
+    (HERE / name).write_text(json.dumps(out, indent=1))
+
+
+def main() -> None:
+    write_references(disk_cases(), "disk_reference.json")
 
 
 if __name__ == "__main__":

@@ -10,22 +10,15 @@ range of the rim's heights). Run once from the repository root (about a minute):
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from reference_polygon_disk import disk_reference  # noqa: E402
+from generate_disk_reference import unit, write_references  # noqa: E402
 
-HERE = Path(__file__).parent
 SIDES = ("front", "back", "both")
-
-
-def unit(v):
-    v = np.asarray(v, dtype=float)
-    return v / np.linalg.norm(v)
 
 
 def sliver_cases():
@@ -64,14 +57,7 @@ def sliver_cases():
 
 
 def main() -> None:
-    out = []
-    for c in sliver_cases():
-        value = disk_reference(c["center"], c["normal"], c["radius"], c["sides"], c["p"], c["n"],
-                               dps=30)
-        print(c["label"], repr(value), flush=True)
-        out.append({k: (np.asarray(v).tolist() if isinstance(v, (list, np.ndarray)) else v)
-                    for k, v in c.items()} | {"expected": value})
-    (HERE / "disk_sliver_reference.json").write_text(json.dumps(out, indent=1))
+    write_references(sliver_cases(), "disk_sliver_reference.json")
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ import pytest
 
 from radiometry.lights import _compiled, _compiled_line
 from radiometry.lights.line import LineLight
+from tests.lights.test_line import _ids, build
 
 pytestmark = pytest.mark.skipif(not _compiled.AVAILABLE, reason="the 'fast' extra (numba) "
                                 "is not installed")
@@ -25,22 +26,6 @@ ROUNDED = json.loads((DATA / "line_rounded_reference.json").read_text())
 @pytest.fixture
 def compiled(monkeypatch):
     monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 1)
-
-
-def build(case: dict, strength: float = 1.0) -> LineLight:
-    """The light a reference row describes (as in test_line.py)."""
-    profile = case["profile"]
-    if profile == "isotropic":
-        return LineLight(case["start"], case["end"], profile, intensity_per_length=strength)
-    if profile == "lambertian":
-        return LineLight(case["start"], case["end"], profile, radiance=strength,
-                         width=case["width"], normal=case["strip_normal"], sides=case["sides"])
-    return LineLight(case["start"], case["end"], profile, radiance=strength,
-                     radius=case["radius"])
-
-
-def _ids(case: dict) -> str:
-    return f"{case['profile']}-{case['label']}-{case.get('sides', '')}".replace(" ", "_")
 
 
 @pytest.mark.parametrize("case", REFERENCE, ids=[_ids(c) for c in REFERENCE])
