@@ -61,11 +61,18 @@ def line_kernel(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatArr
     c_y = np.maximum(-dot(w0, normal[None, :]), 0.0)[:, None]
     foot = -dot(w0, line.direction[None, :])[:, None]
     dist = np.abs(cross2(line.direction[None, :], w0))[:, None]
-    t = s - foot
-    r2 = t * t + dist * dist
-    num = np.maximum(c_x0 + s * c_xd, 0.0) * c_y
+    r2 = np.subtract(s, foot, out=np.empty(np.broadcast_shapes(np.shape(s), np.shape(foot))))
+    r2 *= r2
+    r2 += dist * dist
+    num = np.multiply(s, c_xd, out=np.empty(r2.shape))
+    num += c_x0
+    np.maximum(num, 0.0, out=num)
+    num *= c_y
+    den = np.sqrt(r2)
+    den *= r2
+    den *= 2.0
     # 0 at y = x
-    return np.divide(num, 2.0 * r2 * np.sqrt(r2), out=np.zeros_like(r2), where=r2 > 0.0)
+    return np.divide(num, den, out=np.zeros_like(r2), where=r2 > 0.0)
 
 
 def visibility_rho(x: FloatArray, line: LinePiece, lo: FloatArray, hi: FloatArray
@@ -88,10 +95,22 @@ def _log_rho(foot: FloatArray, dist: FloatArray, lo: FloatArray, hi: FloatArray)
     α = (|z − lo| + |z − hi|) / (hi − lo), and ρ = α + √(α² − 1), so log ρ = arccosh α.
     """
     length = hi - lo
+    # The focal distances from squares, not np.hypot (scene lengths are far from overflow, and
+    # hypot costs twice the whole function), in place.
+    d2 = dist * dist
+    shape = np.broadcast_shapes(np.shape(foot), np.shape(lo), np.shape(hi), np.shape(dist))
+    to_lo = np.subtract(foot, lo, out=np.empty(shape))
+    to_lo *= to_lo
+    to_lo += d2
+    np.sqrt(to_lo, out=to_lo)
+    to_hi = np.subtract(foot, hi, out=np.empty(shape))
+    to_hi *= to_hi
+    to_hi += d2
+    np.sqrt(to_hi, out=to_hi)
+    to_lo += to_hi
     # A zero-length interval is never split further: treat it as infinitely far.
-    alpha = np.divide(np.hypot(foot - lo, dist) + np.hypot(foot - hi, dist), length,
-                      out=np.full(np.broadcast(foot, lo).shape, np.inf), where=length > 0.0)
-    return np.arccosh(np.maximum(alpha, 1.0))  # α ≥ 1 up to rounding
+    alpha = np.divide(to_lo, length, out=np.full(to_lo.shape, np.inf), where=length > 0.0)
+    return np.arccosh(np.maximum(alpha, 1.0, out=alpha), out=alpha)  # α ≥ 1 up to rounding
 
 
 def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatArray,
