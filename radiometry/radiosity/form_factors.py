@@ -181,7 +181,7 @@ def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatA
     dist = np.abs(cross2(line.direction[None, :], rel))[:, None]
     log_rho = _log_rho(foot, dist, a[None, :], b[None, :])
     along = np.maximum(np.maximum(a[None, :] - foot, foot - b[None, :]), 0.0)
-    gap = np.hypot(along, dist)
+    gap = np.sqrt(along * along + dist * dist)   # squares: scene lengths, far from overflow
     vf = np.minimum(1.0, np.divide((b - a)[None, :], 2.0 * gap, out=np.ones_like(gap),
                                    where=gap > 0.0))
     smooth = 2.0 * orders[None, :] * log_rho >= np.log(1.0 / tol) \
@@ -242,17 +242,21 @@ def operator_rows(x: FloatArray, nx: FloatArray, line: LinePiece, normal: FloatA
     if defect:
         # Sum the pieces of each (receiver, element); zero the degrees beyond 2q + 2.
         key, inv = np.unique(ti * a.size + ei, return_inverse=True)
-        high = np.zeros((key.size, j_max + 1))
-        np.add.at(high, inv, np.where(np.arange(j_max + 1)[None, :] <= 2 * q_el[:, None] + 2,
-                                      mom, 0.0))
+        cols = j_max + 1
+        kept = np.where(np.arange(cols)[None, :] <= 2 * q_el[:, None] + 2, mom, 0.0)
+        # One bincount over (pair, degree) instead of np.add.at (the same sums, in order).
+        high = np.bincount((inv[:, None] * cols + np.arange(cols)[None, :]).ravel(),
+                           weights=kept.ravel(), minlength=key.size * cols
+                           ).reshape(key.size, cols)
         sing = np.zeros(key.size)
         if singular is not None:
             lam, end = singular[0][ei], singular[1][ei]
             on = np.nonzero(lam > 0.0)[0]
             if on.size:
                 t = np.clip(0.5 * (1.0 + end[on, None] * (-u_loc[on])), 0.0, 1.0)
-                np.add.at(sing, inv[on], np.einsum("ij,ij->i", kq[on],
-                                                   t ** lam[on, None]))
+                sing = np.bincount(inv[on], weights=np.einsum("ij,ij->i", kq[on],
+                                                              t ** lam[on, None]),
+                                   minlength=key.size)
         pairs = (key // a.size, key % a.size, high, sing)
     return out, moments, nystrom, pairs
 

@@ -220,6 +220,12 @@ class _Richer:
     singular_poly: FloatArray     # (E, q_max) Legendre coefficients of the interpolant of t^λ
 
 
+def _add_rows(out: FloatArray, rows: NDArray[np.intp], values: FloatArray) -> None:
+    """out[rows] += values with repeated rows summed (np.add.at, by one bincount per channel)."""
+    for c in range(out.shape[1]):
+        out[:, c] += np.bincount(rows, weights=values[:, c], minlength=out.shape[0])
+
+
 def _as_channels(e: FloatArray, channels: int) -> FloatArray:
     """(N,) or (N, 3) → (N, channels)."""
     if e.ndim == 1:
@@ -476,14 +482,14 @@ def _quadrature_defect(parts: list[_Part], i: int, x: FloatArray, nx: FloatArray
         if pairs is not None and pairs[0].size:
             pt, pe, pm, psing = pairs
             val = np.einsum("pj,pjc->pc", pm, r.residual[pe, :pm.shape[1]])
-            np.add.at(product, pt, np.abs(val))
+            _add_rows(product, pt, np.abs(val))
             # On elements at a corner, the singular part c (t^λ − I_q t^λ) besides.
             on = np.nonzero(np.any(r.singular[pe] != 0.0, axis=1))[0]
             if on.size:
                 q = min(pm.shape[1], r.singular_poly.shape[1])
                 sing = psing[on] - np.einsum("pj,pj->p", pm[on, :q],
                                              r.singular_poly[pe[on], :q])
-                np.add.at(product, pt[on], np.abs(r.singular[pe[on]] * sing[:, None]))
+                _add_rows(product, pt[on], np.abs(r.singular[pe[on]] * sing[:, None]))
         if not np.any(mask):
             continue
         live = np.nonzero(np.any(mask, axis=1))[0]
