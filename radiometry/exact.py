@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["two_sum", "two_product", "dot_difference", "cross_difference",
+__all__ = ["two_sum", "two_product", "dot_difference", "dot_difference_pair", "cross_difference",
            "cross_norm2_difference"]
 
 FloatArray = NDArray[np.float64]
@@ -70,6 +70,14 @@ def dot_difference(n: FloatArray, a: FloatArray, p: FloatArray) -> FloatArray:
         n·(a − p) [m] with a relative error of about 1e-16 plus cond·1e-32, cond the ratio of
         |n||a − p| to the result, so grazing cosines keep their digits.
     """
+    total, tail = dot_difference_pair(n, a, p)
+    return total + tail
+
+
+def dot_difference_pair(n: FloatArray, a: FloatArray, p: FloatArray
+                        ) -> tuple[FloatArray, FloatArray]:
+    """:func:`dot_difference` as the unevaluated sum total + tail (for sums that go on in
+    double-double); shapes as there."""
     total = np.zeros(n.shape[0])
     tail = np.zeros(n.shape[0])
     for i in range(3):
@@ -77,7 +85,7 @@ def dot_difference(n: FloatArray, a: FloatArray, p: FloatArray) -> FloatArray:
         h, lo = two_product(n[:, i], s)                          # n_i s = h + lo exactly
         total, err = two_sum(total, h)
         tail += err + lo + n[:, i] * e                           # n_i e: second-order term
-    return total + tail
+    return total, tail
 
 
 def cross_difference(axis: FloatArray, a: FloatArray, p: FloatArray

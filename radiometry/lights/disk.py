@@ -169,8 +169,6 @@ _THETA_CAPS = np.array([int(np.flatnonzero(_THETA_ORDERS == t[1])[0]) for t in _
 #: R sin α from the receiver, by tier q >= 8, 4, 2, 1.25 (module notes).
 _SEGMENT_TIERS = ((8.0, 10, 8), (4.0, 16, 10), (2.0, 28, 16), (1.25, 48, 24))
 _SEGMENT_RULES = _product_rules(_SEGMENT_TIERS)
-#: The nearest a segment may be seen by the quadrature, in its radii [1].
-NEAR_SEGMENT_RATIO = _SEGMENT_TIERS[-1][0]
 
 
 @dataclass(frozen=True)
@@ -326,13 +324,7 @@ def horizon_gap(p: FloatArray, n: FloatArray, center: FloatArray,
     hi, lo = axis
     m = p.shape[0]
     # n·(c − p) as total + tail: c − p and the products exact, the sum compensated.
-    total = np.zeros(m)
-    tail = np.zeros(m)
-    for i in range(3):
-        s, e = exact.two_sum(np.full(m, center[i]), -p[:, i])
-        h, err = exact.two_product(n[:, i], s)
-        total, t = exact.two_sum(total, h)
-        tail += t + err + n[:, i] * e
+    total, tail = exact.dot_difference_pair(n, center, p)
     # |n × ℓ|² as x + y: each component n_j ℓ_k − n_k ℓ_j exact in its leading products.
     x = np.zeros(m)
     y = np.zeros(m)
@@ -432,8 +424,8 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
                                               rho, a, b, ph, al, h0s, s_rs)
         e[sel] = val
         # A segment with α <= π/2 lies inside the ball of radius R sin α about its chord's
-        # midpoint; seen from NEAR_SEGMENT_RATIO of those radii or more, a rule of its tier
-        # integrates it (module notes).
+        # midpoint; seen from the last _SEGMENT_TIERS ratio of those radii or more, a rule of
+        # its tier integrates it (module notes).
         half_chord = big_r * np.sin(al)
         mx = big_r * np.cos(al) * np.cos(ph) - pxs
         my = big_r * np.cos(al) * np.sin(ph) - pys

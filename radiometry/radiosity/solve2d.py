@@ -978,21 +978,12 @@ def _solve(a: FloatArray, rho: FloatArray, e: FloatArray, parts: list[_Part],
 
 def _richer_rules(parts: list[_Part]) -> list[tuple[FloatArray, FloatArray,
                                                    NDArray[np.intp]]]:
-    """(nodes, weights, element offsets) of the (q + DEFECT_EXTRA)-point rules, per part."""
+    """(nodes, weights, element offsets) of the (q + DEFECT_EXTRA)-point rules, per part: the
+    nodes of the same elements with DEFECT_EXTRA more each."""
     out = []
     for p in parts:
-        mesh = p.mesh
-        q = mesh.orders + DEFECT_EXTRA
-        offsets = np.concatenate([[0], np.cumsum(q)]).astype(np.intp)
-        zs, zw = np.empty(offsets[-1]), np.empty(offsets[-1])
-        mid, half = 0.5 * (mesh.a + mesh.b), 0.5 * (mesh.b - mesh.a)
-        for order in np.unique(q):
-            el = np.nonzero(q == order)[0]
-            u, wt, _ = gauss_legendre(int(order))
-            idx = offsets[el][:, None] + np.arange(order)[None, :]
-            zs[idx] = mid[el][:, None] + half[el][:, None] * u[None, :]
-            zw[idx] = half[el][:, None] * wt[None, :]
-        out.append((zs, zw, offsets))
+        richer = Mesh(p.mesh.a, p.mesh.b, p.mesh.orders + DEFECT_EXTRA)
+        out.append((richer.s, richer.w, richer.offsets))
     return out
 
 
