@@ -12,18 +12,19 @@ False and nothing here is used.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 
 import numpy as np
 
-try:  # an optional extra: the numpy path is the reference and works without it
-    import numba
-except ImportError:  # pragma: no cover - depends on the environment
-    numba = None
+__all__ = ["AVAILABLE", "MIN_RECEIVERS", "enabled", "load", "compile_functions",
+           "polygon_contour", "disk_contour"]
 
-__all__ = ["AVAILABLE", "MIN_RECEIVERS", "enabled", "polygon_contour", "disk_contour"]
-
-AVAILABLE = numba is not None
+#: Whether numba is installed (an optional extra: the numpy path is the reference and works
+#: without it). It is imported by :func:`load`, on the first call of a compiled path: importing
+#: it costs ~0.25 s, which a process that never takes that path should not pay.
+AVAILABLE = importlib.util.find_spec("numba") is not None
+numba = None
 
 #: Receivers from which the compiled kernels are used. The first call in a process loads them
 #: (~0.5 s from numba's cache, ~7 s to compile them the first time), which only large inputs
@@ -379,26 +380,48 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
                                 wvs[r, :n_v[r]])
 
 
-if AVAILABLE:
-    # The error-free transformations, shared by the kernels of _compiled_line and
-    # _compiled_delta.
-    _two_sum = numba.njit(cache=True, inline="always")(_two_sum)
-    _split = numba.njit(cache=True, inline="always")(_split)
-    _two_product = numba.njit(cache=True, inline="always")(_two_product)
-    _edge_term = numba.njit(cache=True, inline="always")(_edge_term)
-    _local = numba.njit(cache=True, inline="always")(_local)
-    _emits = numba.njit(cache=True, inline="always")(_emits)
-    _polygon_contour = numba.njit(cache=True, parallel=True)(_polygon_contour)
-    _disk_vector_form = numba.njit(cache=True, inline="always")(_disk_vector_form)
-    _disk_segment_contour = numba.njit(cache=True, inline="always")(_disk_segment_contour)
-    _disk_quadrature = numba.njit(cache=True)(_disk_quadrature)
-    _disk_contour = numba.njit(cache=True, parallel=True)(_disk_contour)
 
+_INLINE = {"inline": "always"}
+_PARALLEL = {"parallel": True}
+#: This module's functions in the order they are compiled (callees first): the error-free
+#: transformations (shared by the kernels of _compiled_line and _compiled_delta), the polygon
+#: contour, the disk.
+_KERNELS = (
+    ("_two_sum", _INLINE),
+    ("_split", _INLINE),
+    ("_two_product", _INLINE),
+    ("_edge_term", _INLINE),
+    ("_local", _INLINE),
+    ("_emits", _INLINE),
+    ("_polygon_contour", _PARALLEL),
+    ("_disk_vector_form", _INLINE),
+    ("_disk_segment_contour", _INLINE),
+    ("_disk_quadrature", {}),
+    ("_disk_contour", _PARALLEL),
+)
+
+
+def compile_functions(namespace: dict, kernels: tuple) -> None:
+    """Replace each (name, options) of ``kernels`` in a module's ``namespace`` by its compiled
+    form, ``numba.njit(cache=True, **options)``; numba must be loaded."""
+    for name, options in kernels:
+        namespace[name] = numba.njit(cache=True, **options)(namespace[name])
+
+
+def load() -> None:
+    """Import numba and compile (or load from its cache) this module's kernels, once."""
+    global numba
+    if numba is None:
+        import numba as module
+
+        numba = module
+        compile_functions(globals(), _KERNELS)
 
 def polygon_contour(p: np.ndarray, n: np.ndarray, vx: np.ndarray, vy: np.ndarray,
                     frame: np.ndarray, centroid: np.ndarray, sides: str, convex: bool,
                     far2: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(e, amplification, far) of :func:`_polygon_contour` for receivers p, n (N, 3)."""
+    load()
     e = np.empty(p.shape[0])
     amp = np.empty(p.shape[0])
     far = np.empty(p.shape[0], dtype=np.bool_)
@@ -420,6 +443,7 @@ def disk_contour(p: np.ndarray, n: np.ndarray, center: np.ndarray, frame: np.nda
     half-angle up to theta_alpha_max[j], j <= theta_caps[tier])
     for a segment that needs fewer nodes, and ``segment_rules`` the near segments' tiers (lower
     ratio in the segment's radii, then the same), as in :mod:`radiometry.lights.disk`."""
+    load()
     e = np.empty(p.shape[0])
     redo = np.empty(p.shape[0], dtype=np.bool_)
     every = [(t01, wt, r[3], r[4]) for r in rules for t01, wt in theta_rules] \

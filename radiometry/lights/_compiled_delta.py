@@ -19,7 +19,13 @@ import math
 
 import numpy as np
 
-from radiometry.lights._compiled import AVAILABLE, _two_product, _two_sum, enabled, numba
+from radiometry.lights import _compiled
+from radiometry.lights._compiled import AVAILABLE, enabled
+
+# Bound by _load(), on the first call of the compiled path: numba, and the compiled error-free
+# transformations of _compiled.
+numba = None
+_two_sum = _two_product = None
 
 __all__ = ["AVAILABLE", "enabled", "point_irradiance", "spot_irradiance",
            "directional_irradiance"]
@@ -196,17 +202,23 @@ def _directional(n, raw, raw_length, threshold, out):  # pragma: no cover - comp
         out[k] = _max0(c) / raw_length
 
 
-if AVAILABLE:
-    _inline = numba.njit(cache=True, inline="always")
-    _dot_difference = _inline(_dot_difference)
-    _cross_norm2_difference = _inline(_cross_norm2_difference)
-    _max0 = _inline(_max0)
-    _clip01 = _inline(_clip01)
-    _integer_power = _inline(_integer_power)
-    _cone = _inline(_cone)
-    # error_model="numpy": x/0 gives inf or NaN as in the numpy path instead of raising.
-    _delta = numba.njit(cache=True, parallel=True, error_model="numpy")(_delta)
-    _directional = numba.njit(cache=True, parallel=True, error_model="numpy")(_directional)
+_INLINE = {"inline": "always"}
+# error_model="numpy": x/0 gives inf or NaN as in the numpy path instead of raising.
+_KERNEL = {"parallel": True, "error_model": "numpy"}
+#: This module's functions in the order they are compiled (callees first).
+_KERNELS = (("_dot_difference", _INLINE), ("_cross_norm2_difference", _INLINE),
+            ("_max0", _INLINE), ("_clip01", _INLINE), ("_integer_power", _INLINE),
+            ("_cone", _INLINE), ("_delta", _KERNEL), ("_directional", _KERNEL))
+
+
+def _load() -> None:
+    """Load numba and _compiled's kernels, then compile this module's, once."""
+    global numba, _two_sum, _two_product
+    if numba is None:
+        _compiled.load()
+        _two_sum, _two_product = _compiled._two_sum, _compiled._two_product
+        _compiled.compile_functions(globals(), _KERNELS)
+        numba = _compiled.numba
 
 
 def _vector(v: np.ndarray) -> np.ndarray:
@@ -250,6 +262,7 @@ def spot_irradiance(p: np.ndarray, n: np.ndarray, position: np.ndarray, grazing:
     # Integer exponents up to 64 by repeated squaring, as the numpy path; others by pow.
     int_exponent = int(e) if e == int(e) and 0.0 < e <= MAX_INTEGER_EXPONENT else 0
     out = np.empty(p.shape[0])
+    _load()
     _delta(np.ascontiguousarray(p), np.ascontiguousarray(n), _vector(position), float(grazing),
            inverse_square, kc, kl, kq, spot, _vector(raw_axis), _vector(axis),
            float(raw_length), bool(refine_axis), bool(narrow), float(w_cutoff),
@@ -262,6 +275,7 @@ def directional_irradiance(n: np.ndarray, raw_direction: np.ndarray, raw_length:
     """max(−d·n, 0)/|d| for normals n (N, 3), shape (N,); as
     ``DirectionalLight._unit_irradiance`` (``raw_direction`` d as given, |d| ``raw_length``)."""
     out = np.empty(n.shape[0])
+    _load()
     _directional(np.ascontiguousarray(n), _vector(raw_direction), float(raw_length),
                  float(grazing * raw_length), out)
     return out

@@ -18,7 +18,13 @@ import math
 
 import numpy as np
 
-from radiometry.lights._compiled import AVAILABLE, SIDES, _two_product, _two_sum, enabled, numba
+from radiometry.lights import _compiled
+from radiometry.lights._compiled import AVAILABLE, SIDES, enabled
+
+# Bound by _load(), on the first call of the compiled path: numba, and the compiled error-free
+# transformations of _compiled.
+numba = None
+_two_sum = _two_product = None
 
 __all__ = ["AVAILABLE", "enabled", "line_irradiance"]
 
@@ -205,12 +211,20 @@ def _line_irradiance(p, n, a, b, e, length, u, inv_length, inv_length2, m, profi
         out[k] = scale * e_unit
 
 
-if AVAILABLE:
-    _cross_component = numba.njit(cache=True, inline="always")(_cross_component)
-    _horner = numba.njit(cache=True, inline="always")(_horner)
-    _fmax0 = numba.njit(cache=True, inline="always")(_fmax0)
-    _k4 = numba.njit(cache=True, inline="always")(_k4)
-    _line_irradiance = numba.njit(cache=True, parallel=True)(_line_irradiance)
+_INLINE = {"inline": "always"}
+#: This module's functions in the order they are compiled (callees first).
+_KERNELS = (("_cross_component", _INLINE), ("_horner", _INLINE), ("_fmax0", _INLINE),
+            ("_k4", _INLINE), ("_line_irradiance", {"parallel": True}))
+
+
+def _load() -> None:
+    """Load numba and _compiled's kernels, then compile this module's, once."""
+    global numba, _two_sum, _two_product
+    if numba is None:
+        _compiled.load()
+        _two_sum, _two_product = _compiled._two_sum, _compiled._two_product
+        _compiled.compile_functions(globals(), _KERNELS)
+        numba = _compiled.numba
 
 
 def line_irradiance(p: np.ndarray, n: np.ndarray, start: np.ndarray, end: np.ndarray,
@@ -223,6 +237,7 @@ def line_irradiance(p: np.ndarray, n: np.ndarray, start: np.ndarray, end: np.nda
     the last four are line.py's ``_CANCEL_RATIO``, ``_SERIES_DELTA``, ``_TINY`` and ``_G`` (as
     an array), as in :meth:`radiometry.lights.line.LineLight._unit_irradiance`.
     """
+    _load()
     e, length, u, inv_length, inv_length2, m = frame
     out = np.empty(p.shape[0])
     vec = np.ascontiguousarray
