@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-__all__ = ["AVAILABLE", "MIN_RECEIVERS", "enabled", "load", "compile_functions",
+__all__ = ["AVAILABLE", "MIN_RECEIVERS", "enabled", "load", "load_into", "compile_functions",
            "polygon_contour", "disk_contour"]
 
 #: Whether numba is installed (an optional extra: the numpy path is the reference and works
@@ -406,6 +406,16 @@ def compile_functions(namespace: dict, kernels: tuple) -> None:
     form, ``numba.njit(cache=True, **options)``; numba must be loaded."""
     for name, options in kernels:
         namespace[name] = numba.njit(cache=True, **options)(namespace[name])
+
+
+def load_into(namespace: dict, kernels: tuple) -> None:
+    """For another module of kernels: :func:`load`, then bind numba and the compiled error-free
+    transformations in its ``namespace`` and compile its ``kernels`` (as
+    :func:`compile_functions`)."""
+    load()
+    namespace["_two_sum"], namespace["_two_product"] = _two_sum, _two_product
+    compile_functions(namespace, kernels)
+    namespace["numba"] = numba
 
 
 def load() -> None:

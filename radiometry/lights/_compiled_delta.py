@@ -213,12 +213,8 @@ _KERNELS = (("_dot_difference", _INLINE), ("_cross_norm2_difference", _INLINE),
 
 def _load() -> None:
     """Load numba and _compiled's kernels, then compile this module's, once."""
-    global numba, _two_sum, _two_product
     if numba is None:
-        _compiled.load()
-        _two_sum, _two_product = _compiled._two_sum, _compiled._two_product
-        _compiled.compile_functions(globals(), _KERNELS)
-        numba = _compiled.numba
+        _compiled.load_into(globals(), _KERNELS)
 
 
 def _vector(v: np.ndarray) -> np.ndarray:

@@ -219,12 +219,8 @@ _KERNELS = (("_cross_component", _INLINE), ("_horner", _INLINE), ("_fmax0", _INL
 
 def _load() -> None:
     """Load numba and _compiled's kernels, then compile this module's, once."""
-    global numba, _two_sum, _two_product
     if numba is None:
-        _compiled.load()
-        _two_sum, _two_product = _compiled._two_sum, _compiled._two_product
-        _compiled.compile_functions(globals(), _KERNELS)
-        numba = _compiled.numba
+        _compiled.load_into(globals(), _KERNELS)
 
 
 def line_irradiance(p: np.ndarray, n: np.ndarray, start: np.ndarray, end: np.ndarray,
