@@ -45,6 +45,7 @@ import csv
 import io
 import sys
 import types
+import warnings
 import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -55,6 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from radiometry.problem import Scene, s_off_surface
+from radiometry.quadrature import RadiometryIntegrationWarning
 from radiometry.surfaces import Surface
 from radiometry.vectors import cross2, dot
 
@@ -93,6 +95,14 @@ class Result:
         Outgoing radiance of the Lambertian surface B/π [W m^-2 sr^-1].
     err_est : ndarray, shape (N,) or (N, 3)
         Estimated bound of the absolute error of E_total [W m^-2].
+    converged : bool
+        True when the interreflection's error estimate meets ``tol`` relative to E_total at
+        every output point and channel (exact zeros count as met), and True when the scene
+        needs no interreflection (closed forms only). When False, :func:`solve` has emitted a
+        :class:`~radiometry.quadrature.RadiometryIntegrationWarning`, and ``err_est`` is
+        still the honest bound.
+    tol : float
+        The target relative error [1] the solve was asked for.
     units : {"radiometric", "photometric"}
         Photometric changes the labels only (lx, cd m^-2).
     title : str
@@ -108,6 +118,8 @@ class Result:
     radiosity: FloatArray
     radiance: FloatArray
     err_est: FloatArray
+    converged: bool = True
+    tol: float = 1e-10
     units: str = "radiometric"
     title: str = ""
 
@@ -385,10 +397,12 @@ def solve(scene: Scene, at: ArrayLike | None = None, tol: float = 1e-10,
     e_direct, magnitude, lit = _direct(scene, points, normals, progress)
     e_indirect: Any = np.zeros(n)
     err_solver: Any = np.zeros(n)
+    solved = False
     if scene.mode == "2d":
         if (_needs_interreflection(scene, tol)
                 or _occlusion_2d(scene, surface, points, normals, s, lit) is not None):
             e_direct, e_indirect, err_solver = _interreflection(scene, surface, s, tol)
+            solved = True
     elif _needs_interreflection(scene, tol):
         raise ValueError(f"{scene.path}: surfaces: the surfaces exchange light, and 3D "
                          f"interreflection is not implemented yet (set their albedos to 0 for "
@@ -400,12 +414,43 @@ def solve(scene: Scene, at: ArrayLike | None = None, tol: float = 1e-10,
     e_indirect = _as_channels(e_indirect, n, rgb)
     e_total = e_direct + e_indirect
     radiosity = _as_channels(albedo, n, rgb) * e_total
-    err = (ROUNDING_ULPS * np.finfo(np.float64).eps * _as_channels(magnitude, n, rgb)
-           + _as_channels(err_solver, n, rgb))
+    err_solver = _as_channels(err_solver, n, rgb)
+    err = ROUNDING_ULPS * np.finfo(np.float64).eps * _as_channels(magnitude, n, rgb) + err_solver
+    converged = True
+    if solved:
+        missed = _missed(err_solver, e_total, tol)
+        converged = not np.any(missed)
+        if not converged:
+            warnings.warn(_missed_message(surface.name, s, missed, err_solver, e_total, tol),
+                          RadiometryIntegrationWarning, stacklevel=2)
     return Result(surface=surface.name, s=s, points=points, E_direct=e_direct,
                   E_indirect=e_indirect, E_total=e_total, radiosity=radiosity,
-                  radiance=radiosity / np.pi, err_est=err, units=scene.units,
-                  title=scene.title)
+                  radiance=radiosity / np.pi, err_est=err, converged=converged,
+                  tol=float(tol), units=scene.units, title=scene.title)
+
+
+def _missed(err: FloatArray, value: FloatArray, tol: float) -> NDArray[np.bool_]:
+    """The points (N,) where ``err`` exceeds ``tol`` relative to ``value`` in some channel.
+
+    An exact zero is met when its estimate is at the absolute floor (1e-300, and 1e-300 of the
+    largest |value|: the convention's floor for exact zeros), not held to a relative target.
+    """
+    floor = 1e-300 * max(1.0, float(np.max(np.abs(value), initial=0.0)))
+    bad = err > tol * np.abs(value) + floor
+    return bad if bad.ndim == 1 else np.any(bad, axis=1)
+
+
+def _missed_message(name: str, s: FloatArray, missed: NDArray[np.bool_], err: FloatArray,
+                    value: FloatArray, tol: float) -> str:
+    """One line: where and by how much the interreflection missed ``tol``."""
+    # The relative estimate where it is largest (an exact zero with a larger estimate is inf).
+    rel = np.divide(err, np.abs(value), out=np.full_like(err, np.inf), where=value != 0.0)
+    rel = rel if rel.ndim == 1 else np.max(rel, axis=1)
+    worst = int(np.argmax(np.where(missed, rel, -np.inf)))
+    return (f"solve: tolerance not met: the interreflection's error estimate exceeds "
+            f"tol = {tol:.3g} at {int(missed.sum())} of {missed.size} output point(s) of "
+            f"{name!r} (largest relative estimate {float(rel[worst]):.3g}, at "
+            f"s = {float(s[worst])!r}); err_est is the honest bound there")
 
 
 def _stderr_progress(done: int, total: int) -> None:  # pragma: no cover - cosmetic
