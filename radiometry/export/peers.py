@@ -24,8 +24,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from radiometry.export import export_scene, receivers_of
+from radiometry.validate import Tolerance
 
-__all__ = ["PeerRun", "run_peer", "RADIANCE_QUALITY", "MITSUBA_SPP", "PeerUnavailable"]
+__all__ = ["PeerRun", "run_peer", "RADIANCE_QUALITY", "MITSUBA_SPP", "PeerUnavailable",
+           "default_tolerance", "MITSUBA_NOISE", "RADIANCE_RTOL", "TOLERANCE_MARGIN"]
 
 #: rtrace options per quality level: direct sampling and, for the total, ambient settings.
 #: ``-dt 0`` tests every source: with the default threshold the Bonus 2 direct term came out
@@ -44,6 +46,71 @@ RADIANCE_QUALITY: dict[str, list[str]] = {
 MITSUBA_PASS_SPP = 2**18
 #: Mitsuba samples per radiance meter per quality level.
 MITSUBA_SPP = {"low": 256, "medium": 4096, "high": 65536}
+
+#: Mitsuba's largest relative error over the Bonus 2 floor points times sqrt(spp) [1], measured
+#: (/work/shared/PEERS.md, docs/validation.md): direct integrator, path integrator.
+MITSUBA_NOISE = {"direct": 7.0, "total": 12.0}
+#: Default rtol = TOLERANCE_MARGIN × the measured largest noise: that largest value is about
+#: 3.5 σ of ~600 points, so the default sits at ~5 σ, where a run of 600 points fails by chance
+#: about once in 10^3.
+TOLERANCE_MARGIN = 1.5
+#: Radiance's default rtol [1] per term and quality level. It is deterministic (-dj 0): its error
+#: is the source subdivision's (direct, 4-6e-4 with -dt 0 on Bonus 2) and the ambient
+#: calculation's (a few per cent with interreflection, PEERS.md).
+RADIANCE_RTOL = {"direct": {"low": 2e-3, "medium": 1e-3, "high": 1e-3},
+                 "total": {"low": 0.1, "medium": 0.05, "high": 0.03}}
+#: Radiance's default atol as a fraction of the peak, per term.
+RADIANCE_ATOL = {"direct": 2.5e-4, "total": 0.025}
+
+
+def default_tolerance(renderer: str, quality: str, direct: bool) -> Tolerance:
+    """The tolerance a peer's noise at ``quality`` is judged by, with the reason for it.
+
+    Parameters
+    ----------
+    renderer : {"mitsuba", "radiance"}
+    quality : {"low", "medium", "high"}
+        As in :func:`run_peer` (:data:`MITSUBA_SPP`, :data:`RADIANCE_QUALITY`).
+    direct : bool
+        Direct light only, or direct + interreflected.
+
+    Returns
+    -------
+    Tolerance
+        Mitsuba: rtol = TOLERANCE_MARGIN × MITSUBA_NOISE / sqrt(spp) and atol = rtol / 4 of the
+        peak. Monte-Carlo noise whose variance grows as E (σ(E) = σ_p sqrt(E·peak), each sample
+        contributing 0 or about as much as at the peak) stays within k σ everywhere when it does
+        at the peak and atol >= rtol / 4 (the minimum over x = E/peak of (1/4 + x)/sqrt(x) is 1,
+        at x = 1/4). Radiance: :data:`RADIANCE_RTOL`, :data:`RADIANCE_ATOL`.
+
+    Examples
+    --------
+    >>> default_tolerance("mitsuba", "high", True).rtol == 1.5 * 7 / 256
+    True
+    """
+    if quality not in MITSUBA_SPP:
+        raise ValueError(f"default_tolerance: quality must be one of {sorted(MITSUBA_SPP)}, "
+                         f"got {quality!r}")
+    term = "direct" if direct else "total"
+    if renderer == "mitsuba":
+        spp = MITSUBA_SPP[quality]
+        c = MITSUBA_NOISE[term]
+        rtol = TOLERANCE_MARGIN * c / np.sqrt(spp)
+        return Tolerance(float(rtol), float(rtol) / 4.0,
+                         f"default for mitsuba {term} at {spp} spp: rtol = {TOLERANCE_MARGIN:g} "
+                         f"× {c:g}/sqrt(spp), the measured largest relative noise; atol = rtol/4, "
+                         "which covers noise whose variance grows as E")
+    if renderer == "radiance":
+        options = list(RADIANCE_QUALITY[quality])
+        if direct:
+            options[options.index("-ab") + 1] = "0"
+        what = ("source subdivision error (4-6e-4 measured with -dt 0)" if direct else
+                "ambient calculation error (a few per cent measured)")
+        return Tolerance(RADIANCE_RTOL[term][quality], RADIANCE_ATOL[term],
+                         f"default for radiance {term} at quality {quality} "
+                         f"(rtrace {' '.join(options)}): Radiance's {what}")
+    raise ValueError(f"default_tolerance: renderer must be 'mitsuba' or 'radiance', "
+                     f"got {renderer!r}")
 
 
 class PeerUnavailable(ValueError):

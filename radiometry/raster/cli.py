@@ -41,8 +41,14 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
                    help="peer renderers: sample counts and settings")
     v.add_argument("--direct", action="store_true",
                    help="peer renderers: compare the direct irradiance only")
-    v.add_argument("--tol", type=float, default=1e-10, metavar="T",
-                   help="largest allowed relative error (default 1e-10)")
+    v.add_argument("--tol", type=float, default=None, metavar="T",
+                   help="largest allowed relative error (raster: default 1e-10; peers: a pure "
+                        "relative tolerance, atol 0)")
+    v.add_argument("--rtol", type=float, default=None, metavar="R",
+                   help="peer renderers: pass when |m - e| <= atol*peak + rtol*|e| (default: "
+                        "per renderer, quality and term, printed with its reason)")
+    v.add_argument("--atol", type=float, default=None, metavar="A",
+                   help="peer renderers: absolute tolerance as a fraction of the peak |e|")
     v.add_argument("--error-map", default=None, metavar="PATH",
                    help="write the error map PNG (peers: the error along the surface)")
     v.add_argument("--shading", choices=("flat", "gouraud", "phong"), default=None)
@@ -76,12 +82,18 @@ def validate_command(args: argparse.Namespace) -> int:
     """Handler of ``validate``: exit status 0 when max_rel_err <= tol, else 1."""
     from radiometry.raster.scene import load_scene, validate, write_error_map
 
-    if not args.tol > 0.0:
+    if args.tol is not None and not args.tol > 0.0:
         raise ValueError(f"{args.scene}: --tol: must be > 0 (got {args.tol!r})")
     if args.renderer != "raster":
         from radiometry.export.cli import validate_with_peer
 
         return validate_with_peer(args)
+    if args.atol is not None:
+        raise ValueError(f"{args.scene}: --atol: applies to the peer renderers only (the "
+                         "rasterizer is judged by its relative error, --tol)")
+    tol = next(t for t in (args.tol, args.rtol, 1e-10) if t is not None)
+    if not tol > 0.0:
+        raise ValueError(f"{args.scene}: --rtol: must be > 0 (got {tol!r})")
     scene = load_scene(args.scene)
     result, _ = validate(scene, shading=args.shading)
     if args.error_map:
@@ -90,13 +102,13 @@ def validate_command(args: argparse.Namespace) -> int:
         except OSError as err:
             raise ValueError(f"{args.error_map}: cannot write: {err.strerror or err}") from None
         print(f"error map: {args.error_map}")
-    status = "PASS" if result.max_rel_err <= args.tol else "FAIL"
+    status = "PASS" if result.max_rel_err <= tol else "FAIL"
     print(f"{scene.title}: {len(scene.lights)} lights, {len(scene.meshes)} meshes, "
           f"{args.shading or scene.shading} shading")
     print(f"max relative error  {result.max_rel_err:.3e}")
     print(f"mean relative error {result.mean_rel_err:.3e}")
     print(f"p95 relative error  {result.p95_rel_err:.3e}")
-    print(f"{status} at tol={args.tol:.1e}")
+    print(f"{status} at tol={tol:.1e}")
     print(result.summary())
     sys.stdout.flush()
     return 0 if status == "PASS" else 1

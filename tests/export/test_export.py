@@ -201,7 +201,8 @@ def test_peer_validation_line_is_machine_readable(tmp_path, capsys):
                    "--direct", "--tol", "0.05", "--error-map", str(tmp_path / "err.png")])
     last = capsys.readouterr().out.strip().splitlines()[-1]
     assert status == 0 and (tmp_path / "err.png").exists()
-    assert re.fullmatch(r"max_rel_err=\S+ mean_rel_err=\S+ p95_rel_err=\S+ points=601", last)
+    assert re.match(r"max_rel_err=\S+ mean_rel_err=\S+ p95_rel_err=\S+ points=601 ", last)
+    assert re.search(r" mean_signed_err=\S+ mean_signed_err_se=\S+ .* verdict=PASS$", last)
 
 
 def test_radiance_agrees_on_an_isotropic_line_light(capsys):
@@ -291,3 +292,103 @@ def test_peer_validation_says_what_the_peer_gives_where_the_exact_value_is_zero(
     zeros = int(np.sum(exact == 0.0))
     assert status == 1 and zeros > 0
     assert f"{zeros} point(s) where the exact irradiance is 0" in out and "0.001 of the peak" in out
+
+
+def _fake_peer(monkeypatch, values, renderer="mitsuba"):
+    import radiometry.export.peers as peers
+
+    monkeypatch.setattr(peers, "run_peer", lambda *a, **k: peers.PeerRun(renderer, values, 0.1,
+                                                                          "fake"))
+
+
+def _vertical_direct():
+    from radiometry.solve import solve
+
+    path = ROOT / "problems" / "bonus2-vertical.toml"
+    return path, solve(load_problem(path)).E_direct
+
+
+def _noisy(exact, spp, seed):
+    # Monte-Carlo-like noise at the level PEERS.md measured for Mitsuba's direct integrator:
+    # largest relative error 7/sqrt(spp) ≈ 3.5 σ at the peak, variance growing as E.
+    rng = np.random.default_rng(seed)
+    sigma = 7.0 / np.sqrt(spp) / 3.5 * np.sqrt(exact * exact.max())
+    return np.maximum(exact + sigma * rng.standard_normal(exact.shape), 0.0)
+
+
+def test_validate_judges_mitsuba_noise_by_its_default_tolerance_and_says_which(monkeypatch,
+                                                                             capsys):
+    from radiometry.cli import main
+    from radiometry.export.peers import MITSUBA_SPP
+
+    path, exact = _vertical_direct()
+    noisy = _noisy(exact, MITSUBA_SPP["low"], seed=5)
+    _fake_peer(monkeypatch, noisy)
+    status = main(["validate", str(path), "--renderer", "mitsuba", "--direct"])
+    out = capsys.readouterr().out.strip().splitlines()
+    assert status == 0, "\n".join(out)
+    tol_lines = [ln for ln in out if ln.startswith("tolerance: ")]
+    assert len(tol_lines) == 1
+    assert "mitsuba direct at 256 spp" in tol_lines[0] and "7/sqrt(spp)" in tol_lines[0]
+    fields = dict(kv.split("=") for kv in out[-1].split())
+    assert fields["verdict"] == "PASS" and fields["points"] == "601"
+    # The plain relative error at the shadow edge is far above rtol; it does not decide.
+    assert float(fields["max_rel_err"]) > float(fields["rtol"])
+    assert any(ln.startswith("mean signed error") and "consistent with 0" in ln for ln in out)
+
+
+def test_validate_reports_the_bias_of_a_two_percent_high_peer(monkeypatch, capsys):
+    from radiometry.cli import main
+    from radiometry.export.peers import MITSUBA_SPP
+
+    path, exact = _vertical_direct()
+    _fake_peer(monkeypatch, 1.02 * _noisy(exact, MITSUBA_SPP["high"], seed=2))
+    status = main(["validate", str(path), "--renderer", "mitsuba", "--direct", "--quality",
+                   "high"])
+    out = capsys.readouterr().out.strip().splitlines()
+    assert status == 0                                  # within 1.5 × 7/sqrt(65536) = 4 %
+    bias = next(ln for ln in out if ln.startswith("mean signed error"))
+    assert "a bias" in bias
+    fields = dict(kv.split("=") for kv in out[-1].split())
+    assert abs(float(fields["mean_signed_err"]) - 0.02) <= 5 * float(fields["mean_signed_err_se"])
+
+
+def test_validate_rtol_and_atol_override_the_default(monkeypatch, capsys):
+    from radiometry.cli import main
+    from radiometry.export.peers import default_tolerance
+
+    path, exact = _vertical_direct()
+    _fake_peer(monkeypatch, _noisy(exact, 256, seed=1))
+    status = main(["validate", str(path), "--renderer", "mitsuba", "--direct", "--rtol", "1e-3",
+                   "--atol", "1e-4"])
+    out = capsys.readouterr().out
+    assert status == 1 and "tolerance: rtol=0.001 atol=0.0001×peak (--rtol and --atol given)" \
+        in out and "verdict=FAIL" in out
+    status = main(["validate", str(path), "--renderer", "mitsuba", "--direct", "--rtol", "0.9"])
+    out = capsys.readouterr().out
+    atol = default_tolerance("mitsuba", "low", True).atol
+    assert status == 0 and f"atol={atol:.3g}×peak (--rtol given; atol from the default" in out
+
+
+@pytest.mark.parametrize(("extra", "match"), [
+    (["--tol", "0.1", "--rtol", "0.1"], "not both"),
+    (["--rtol", "-1"], "--rtol: must be a finite number >= 0"),
+    (["--atol", "nan"], "--atol: must be a finite number >= 0"),
+])
+def test_validate_rejects_conflicting_or_bad_tolerances_in_one_line(capsys, extra, match):
+    from radiometry.cli import main
+
+    status = main(["validate", str(ROOT / "problems" / "bonus2.toml"), "--renderer", "radiance",
+                   *extra])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1 and match in err[0]
+
+
+def test_validate_raster_keeps_its_tight_default_and_refuses_atol(capsys):
+    from radiometry.cli import main
+
+    scene = str(ROOT / "problems" / "render-point-plane.toml")
+    assert main(["validate", scene, "--renderer", "raster"]) == 0
+    assert "PASS at tol=1.0e-10" in capsys.readouterr().out
+    assert main(["validate", scene, "--renderer", "raster", "--atol", "0.1"]) == 2
+    assert "--atol: applies to the peer renderers only" in capsys.readouterr().err
