@@ -78,7 +78,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from radiometry.exact import two_product, two_sum
-from radiometry.vectors import as_points_normals
+from radiometry.vectors import receivers
 
 __all__ = [
     "IntegrationResult",
@@ -850,11 +850,13 @@ def irradiance(light: Any, points: ArrayLike, normals: ArrayLike, method: str = 
     if not (isinstance(samples, int | np.integer) and samples >= 2):
         raise ValueError(f"quadrature.irradiance.samples must be an integer >= 2, got {samples!r}")
     dim = getattr(light, "dim", 3)
-    p, n = as_points_normals(points, normals, dim=dim)
+    p, n, undefined = receivers(points, normals, dim=dim, owner="quadrature.irradiance")
     spec = np.asarray(light._spectrum, dtype=np.float64)
 
     if getattr(light, "is_delta", False):
         value = np.asarray(light.irradiance(p, n), dtype=np.float64)
+        if undefined is not None:
+            value[undefined] = np.nan
         return IntegrationResult(value, np.zeros(len(p)), len(p), np.ones(len(p), dtype=bool),
                                  method)
 
@@ -888,6 +890,9 @@ def irradiance(light: Any, points: ArrayLike, normals: ArrayLike, method: str = 
         converged = err <= tol * np.abs(unit)
     value = unit * spec if spec.ndim == 0 else unit[:, None] * spec[None, :]
     abs_error = err * float(np.max(spec))
+    if undefined is not None:   # a non-finite receiver: NaN value and error, counted apart
+        value[undefined], abs_error[undefined] = np.nan, np.nan
+        converged[undefined] = True
     if not np.all(converged):
         bad = int(np.count_nonzero(~converged))
         warnings.warn(f"quadrature.irradiance ({method}): {bad} of {nn} receivers did not reach "

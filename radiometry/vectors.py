@@ -12,7 +12,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
-    "as_points_normals",
+    "receivers",
+    "UNIT_TOLERANCE",
     "as_vector",
     "dot",
     "cross2",
@@ -48,23 +49,45 @@ def _lengths(dims: tuple[int, ...]) -> str:
     return " or ".join(str(d) for d in dims)
 
 
-def as_points_normals(points: ArrayLike, normals: ArrayLike,
-                      dim: int | None = None) -> tuple[FloatArray, FloatArray]:
-    """Coerce receivers to float64 arrays of shape (N, d) that share one N.
+#: Normals must be unit vectors to this relative tolerance: | |n| − 1 | <= UNIT_TOLERANCE. It
+#: accepts normals normalised in float32 (|n| − 1 ~ 6e-8) and rejects a forgotten
+#: normalisation, which would scale the answer by |n| without a word.
+UNIT_TOLERANCE = 1e-6
+
+
+def receivers(points: ArrayLike, normals: ArrayLike, dim: int | None = None,
+              owner: str = "irradiance") -> tuple[FloatArray, FloatArray, NDArray[np.bool_] | None]:
+    """Coerce receivers to C-contiguous float64 arrays of shape (N, d) that share one N.
+
+    Every input layout (nested lists, float32, Fortran order, strided or broadcast views) gives
+    the same arrays, so the same receivers always give the same bits.
 
     Parameters
     ----------
     points : array_like, shape (N, d) or (d,)
         Receiver positions [m].
     normals : array_like, shape (N, d) or (d,)
-        Unit normals of the receiving faces [1]; broadcast against ``points``. They are trusted to
-        be unit length (normalising would cost a pass over the data on every call).
+        Unit normals of the receiving faces [1]; broadcast against ``points``.
     dim : int, optional
         Required dimension d (2 or 3).
+    owner : str
+        Named in the error messages (e.g. ``"PointLight.irradiance"``).
 
     Returns
     -------
     points, normals : ndarray, shape (N, d)
+        C-contiguous copies or views; the undefined rows hold a finite placeholder (another
+        receiver of the batch, or the origin with normal e_d), so that no evaluation sees a NaN.
+    undefined : ndarray of bool, shape (N,), or None
+        Rows with a non-finite coordinate in the point or the normal; None when there is none.
+        Lights return NaN on these rows ("undefined in, NaN out", as numpy does).
+
+    Raises
+    ------
+    ValueError
+        For mismatched shapes, or a finite normal whose length differs from 1 by more than
+        :data:`UNIT_TOLERANCE` (zero normals included): the answer is linear in |n|, and a
+        non-unit normal is refused rather than silently scaling it.
     """
     p = np.asarray(points, dtype=np.float64)
     n = np.asarray(normals, dtype=np.float64)
@@ -73,13 +96,41 @@ def as_points_normals(points: ArrayLike, normals: ArrayLike,
     if n.ndim == 1:
         n = n[None, :]
     if p.ndim != 2 or n.ndim != 2 or p.shape[1] != n.shape[1]:
-        raise ValueError(f"points and normals must have shape (N, d) with the same d, "
+        raise ValueError(f"{owner}: points and normals must have shape (N, d) with the same d, "
                          f"got {p.shape} and {n.shape}")
     if dim is not None and p.shape[1] != dim:
-        raise ValueError(f"points must have shape (N, {dim}), got {p.shape}")
+        raise ValueError(f"{owner}: points must have shape (N, {dim}), got {p.shape}")
     if p.shape[0] != n.shape[0]:
-        p, n = np.broadcast_arrays(p, n)
-    return p, n
+        try:
+            p, n = np.broadcast_arrays(p, n)
+        except ValueError:
+            raise ValueError(f"{owner}: points and normals must have the same number of rows "
+                             f"(or one), got {p.shape} and {n.shape}") from None
+    p = np.ascontiguousarray(p)
+    n = np.ascontiguousarray(n)
+    finite = np.isfinite(p).all(axis=1)
+    finite &= np.isfinite(n).all(axis=1)
+    undefined = None
+    if not finite.all():
+        undefined = ~finite
+        p, n = p.copy(), n.copy()
+        good = np.flatnonzero(finite)
+        if good.size:
+            p[undefined], n[undefined] = p[good[0]], n[good[0]]
+        else:
+            p[:] = 0.0
+            n[:] = 0.0
+            n[:, -1] = 1.0
+    # |n|² by components: overflows to inf (and is refused) only for lengths above 1e154,
+    # which are not unit normals either.
+    length2 = np.einsum("ij,ij->i", n, n)
+    bad = np.abs(length2 - 1.0) > 2.0 * UNIT_TOLERANCE   # | |n|² − 1 | ≈ 2 | |n| − 1 |
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{owner}: normals must be unit vectors (| |n| - 1 | <= "
+                         f"{UNIT_TOLERANCE:g}), got |n| = {float(np.sqrt(length2[i])):.17g} "
+                         f"at row {i} ({int(bad.sum())} such rows)")
+    return p, n, undefined
 
 
 def dot(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -93,19 +144,38 @@ def cross2(a: FloatArray, b: FloatArray) -> FloatArray:
 
 
 def norm(a: FloatArray) -> FloatArray:
-    """Row-wise Euclidean length (overflow- and underflow-safe), shape (...)."""
+    """Row-wise Euclidean length, shape (...), overflow- and underflow-safe.
+
+    ``np.linalg.norm`` squares the components, so it overflows above ~1.3e154 and loses
+    everything below ~1e-162; nested ``hypot`` scales internally and is exact to rounding over
+    the whole float64 range.
+    """
+    a = np.asarray(a, dtype=np.float64)
     if a.shape[-1] == 2:
         return np.hypot(a[..., 0], a[..., 1])
-    return np.linalg.norm(a, axis=-1)
+    if a.shape[-1] == 3:
+        return np.hypot(np.hypot(a[..., 0], a[..., 1]), a[..., 2])
+    scale = np.max(np.abs(a), axis=-1)
+    safe = np.where(scale > 0.0, scale, 1.0)   # zero vectors: divide by 1, length 0
+    return safe * np.linalg.norm(a / safe[..., None], axis=-1) * (scale > 0.0)
 
 
 def unit(a: ArrayLike, owner: str = "vector", field: str = "value") -> FloatArray:
-    """A vector scaled to unit length; ``ValueError`` for a zero or non-finite vector."""
+    """A vector (or rows of vectors) scaled to unit length.
+
+    Each vector is first scaled by the power of two nearest its largest component (exact), so
+    that any finite non-zero vector (components up to 1.8e308 or down to 5e-324) is normalised
+    without overflow or underflow, and with the same bits as v / |v| where that does not overflow.
+    ``ValueError`` naming ``owner.field`` for a zero or non-finite vector.
+    """
     v = np.asarray(a, dtype=np.float64)
-    length = norm(v)
-    if not np.all(np.isfinite(length)) or np.any(length == 0.0):
-        raise ValueError(f"{owner}.{field} must be a non-zero finite vector, got {a!r}")
-    return v / (length[..., None] if v.ndim > 1 else length)
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{owner}.{field} must be finite, got {a!r}")
+    scale = np.max(np.abs(v), axis=-1, keepdims=True) if v.size else np.ones(v.shape[:-1] + (1,))
+    if np.any(scale == 0.0):
+        raise ValueError(f"{owner}.{field} must be a non-zero vector, got {a!r}")
+    w = np.ldexp(v, -np.frexp(scale)[1])   # by a power of two: no rounding
+    return w / norm(w)[..., None]
 
 
 def angle_between(a: FloatArray, b: FloatArray) -> FloatArray:

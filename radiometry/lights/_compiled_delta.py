@@ -181,13 +181,17 @@ def _delta(p, n, position, grazing, inverse_square, kc, kl, kq, spot, raw_axis, 
                       refine_axis, narrow, grazing, w_cutoff, w_inner, band, exponent,
                       int_exponent)
         if inverse_square:
-            # Two divisions, so that d³ never over- or underflows; d = 0 gives 0.
+            # Two divisions, so that d³ never over- or underflows; d = 0 (at the light, no
+            # direction towards it) is undefined: NaN.
             if r2 > 0.0:
                 c = c / r2
-            out[k] = c / r if r > 0.0 else 0.0
+            out[k] = c / r if r > 0.0 else math.nan
         else:
             den = ((r * kq + kl) * r + kc) * r   # (kc + kl d + kq d²) d
-            out[k] = c / den if den > 0.0 else 0.0   # den = 0 (at the light, underflow): 0
+            if r > 0.0:
+                out[k] = c / den if den > 0.0 else 0.0   # den = 0 only by underflow
+            else:
+                out[k] = math.nan                # at the light: undefined
 
 
 def _directional(n, raw, raw_length, threshold, out):  # pragma: no cover - compiled

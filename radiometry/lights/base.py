@@ -3,7 +3,10 @@
 A light is a frozen dataclass with
 
 * ``irradiance(points, normals)``: irradiance [W m^-2] on Lambertian receivers at ``points``
-  (N, d) [m] with unit ``normals`` (N, d), shape (N,) for a scalar light or (N, 3) for an RGB one;
+  (N, d) [m] with unit ``normals`` (N, d), shape (N,) for a scalar light or (N, 3) for an RGB one.
+  Every light coerces its receivers with :func:`radiometry.vectors.receivers`: normals must be
+  unit to 1e-6 (``ValueError`` otherwise, never a silent scaling), and a receiver with a NaN or
+  infinite coordinate gets NaN ("undefined in, NaN out");
 * ``power()``: total radiant flux [W] (for 2D lights, infinite along z: flux per unit length
   [W m^-1]), a float or an RGB array of shape (3,);
 * ``is_delta``: True when the light has no extent (point, spot, directional);
@@ -81,11 +84,17 @@ def _scalar_or_rgb(value: ArrayLike, owner: str, field: str) -> NDArray[np.float
     return v
 
 
-def apply_spectrum(e: NDArray[np.float64], s: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Scale a unit-strength irradiance (N,) by a spectrum of shape () → (N,) or (3,) → (N, 3)."""
-    if s.ndim == 0:
-        return e * s
-    return e[:, None] * s[None, :]
+def apply_spectrum(e: NDArray[np.float64], s: NDArray[np.float64],
+                   undefined: NDArray[np.bool_] | None = None) -> NDArray[np.float64]:
+    """Scale a unit-strength irradiance (N,) by a spectrum of shape () → (N,) or (3,) → (N, 3).
+
+    ``undefined`` (bool (N,), from :func:`radiometry.vectors.receivers`) marks receivers with a
+    non-finite coordinate: their rows become NaN in every channel ("undefined in, NaN out").
+    """
+    out = e * s if s.ndim == 0 else e[:, None] * s[None, :]
+    if undefined is not None:
+        out[undefined] = np.nan
+    return out
 
 
 def check_sides(sides: str, owner: str) -> str:

@@ -38,7 +38,7 @@ from radiometry.exact import dot_difference
 from radiometry.lights import _compiled, _compiled_delta
 from radiometry.lights.base import apply_spectrum, spectrum
 from radiometry.lights.point import CHUNK, GRAZING, row_sum, run_in_blocks
-from radiometry.vectors import as_points_normals, as_vector
+from radiometry.vectors import as_vector, receivers
 
 __all__ = ["DirectionalLight"]
 
@@ -115,8 +115,8 @@ class DirectionalLight:
 
         Independent of position; exactly 0 on faces turned away from the beam (d·n >= 0).
         """
-        p, n = as_points_normals(points, normals, dim=3)
-        return apply_spectrum(self._unit_irradiance(n), self._spectrum)
+        p, n, undefined = receivers(points, normals, dim=3, owner="DirectionalLight.irradiance")
+        return apply_spectrum(self._unit_irradiance(n), self._spectrum, undefined)
 
     def _unit_irradiance(self, n: FloatArray) -> FloatArray:
         """max(−d·n, 0) for E⊥ = 1, shape (N,)."""

@@ -94,7 +94,7 @@ from radiometry.exact import cross_difference
 from radiometry.lights import _compiled, _compiled_line
 from radiometry.lights.base import apply_spectrum, check_sides, positive, spectrum
 from radiometry.lights.point import map_blocks
-from radiometry.vectors import as_points_normals, as_vector
+from radiometry.vectors import as_vector, receivers
 
 __all__ = ["LineLight", "PROFILES"]
 
@@ -296,17 +296,17 @@ class LineLight:
         the tube's axis beyond its ends); +inf on the segment itself for the isotropic and
         cylinder profiles where it rises above the receiver's horizon.
         """
-        p, n = as_points_normals(points, normals, dim=3)
+        p, n, undefined = receivers(points, normals, dim=3, owner="LineLight.irradiance")
         if _compiled.enabled(p.shape[0]):
             # The same formulas, compiled, one receiver at a time (the ``fast`` extra).
             out = _compiled_line.line_irradiance(
                 p, n, self.start, self.end, self._frame, self.profile, self.sides, self._scale,
                 _CANCEL_RATIO, _SERIES_DELTA, _TINY, np.array(_G))
-            return apply_spectrum(out, self._spectrum)
+            return apply_spectrum(out, self._spectrum, undefined)
         # Blocks of receivers small enough for the ~40 temporaries to stay in cache: twice as
         # fast as one pass over 10^6 points (each block is still fully vectorised).
         out = map_blocks(self._unit_irradiance, p, n, _BLOCK)
-        return apply_spectrum(out, self._spectrum)
+        return apply_spectrum(out, self._spectrum, undefined)
 
     def _unit_irradiance(self, p: NDArray[np.float64], n: NDArray[np.float64]
                          ) -> NDArray[np.float64]:

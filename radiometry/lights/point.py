@@ -48,7 +48,7 @@ from numpy.typing import ArrayLike, NDArray
 from radiometry.exact import dot_difference
 from radiometry.lights import _compiled, _compiled_delta
 from radiometry.lights.base import apply_spectrum, spectrum
-from radiometry.vectors import as_points_normals, as_vector
+from radiometry.vectors import as_vector, receivers
 
 __all__ = ["PointLight"]
 
@@ -148,7 +148,7 @@ def delta_irradiance(position: FloatArray, p: FloatArray, n: FloatArray,
 
     Notes
     -----
-    Receivers at the emitter's position get 0 (see :class:`PointLight`).
+    Receivers at the emitter's position get NaN (see :class:`PointLight`).
     """
     count = p.shape[0]
     out = np.zeros(count)
@@ -189,8 +189,9 @@ def _delta_block(position: FloatArray, p: FloatArray, n: FloatArray,
         np.maximum(ck, 0.0, out=ck)                    # light from behind gives 0, not < 0
         if cone is not None:
             cone(dk, rk, ps, ck)
-        # d = 0 (receiver at the light): no direction, the cosine is defined as 0 (out = 0);
-        # there c = n·0 = 0 exactly, so skipping the division leaves 0.
+        # d = 0 (receiver at the light, or within 1e-162 m where d² underflows): there is no
+        # direction towards the light, so E is undefined; the divisions are skipped there and
+        # the row is set to NaN below.
         if attenuation == "inverse_square":
             # E = I cos/d² = I ((d cos)/d²)/d: two divisions, so that d³ never over- or
             # underflows (|d| from 1e-150 to 1e150 m).
@@ -204,6 +205,8 @@ def _delta_block(position: FloatArray, p: FloatArray, n: FloatArray,
             den += kc
             den *= rk                                  # × d: turns (d cos) into cos
             np.divide(ck, den, out=out[s:e], where=den > 0.0)
+        if not rk.all():
+            out[s:e][rk == 0.0] = np.nan
 
 
 def parse_attenuation(value: str | Sequence[float] | Mapping[str, float], owner: str
@@ -262,9 +265,10 @@ class PointLight:
 
     Distances |x_L − p| from 1e-150 m to 1e150 m are supported (d² must not under- or overflow).
 
-    A receiver exactly at the light's position has no direction towards the light: the light
-    lies in its own tangent plane, so it is treated like a light on the receiver's horizon and
-    gets E = 0 (finite, never NaN). Just in front of the light E grows as I/d².
+    A receiver exactly at the light's position has no direction towards the light, and the
+    limit of E there depends on the direction of approach (0 along the receiver's plane, +inf
+    along its normal): E is undefined and returned as NaN, like any undefined input. Just in
+    front of the light E grows as I/d².
 
     Examples
     --------
@@ -304,12 +308,13 @@ class PointLight:
     def irradiance(self, points: ArrayLike, normals: ArrayLike) -> FloatArray:
         """Irradiance [W m^-2] at points (N, 3) [m] with unit normals (N, 3); (N,) or (N, 3).
 
-        Exactly 0 for receivers facing away from the light (n·l <= 0) and at its position.
+        Exactly 0 for receivers facing away from the light (n·l <= 0); NaN at its position
+        and for receivers with a non-finite coordinate.
         """
-        p, n = as_points_normals(points, normals, dim=3)
+        p, n, undefined = receivers(points, normals, dim=3, owner="PointLight.irradiance")
         if _compiled.enabled(p.shape[0]):
             # The same formulas in the same order, compiled (the ``fast`` extra).
             e = _compiled_delta.point_irradiance(p, n, self.position, GRAZING, self.attenuation)
         else:
             e = delta_irradiance(self.position, p, n, self.attenuation)
-        return apply_spectrum(e, self._spectrum)
+        return apply_spectrum(e, self._spectrum, undefined)

@@ -70,7 +70,7 @@ from radiometry.exact import cross_norm2_difference, dot_difference
 from radiometry.lights import _compiled, _compiled_delta
 from radiometry.lights.base import apply_spectrum, spectrum
 from radiometry.lights.point import GRAZING, delta_irradiance, parse_attenuation, row_sum
-from radiometry.vectors import as_points_normals, as_vector
+from radiometry.vectors import as_vector, receivers
 
 __all__ = ["SpotLight"]
 
@@ -283,9 +283,11 @@ class SpotLight:
     def irradiance(self, points: ArrayLike, normals: ArrayLike) -> FloatArray:
         """Irradiance [W m^-2] at points (N, 3) [m] with unit normals (N, 3); (N,) or (N, 3).
 
-        Exactly 0 outside the cone, on faces turned away from the light and at its position.
+        Exactly 0 outside the cone and on faces turned away from the light; NaN at its
+        position (no direction towards the light) and for receivers with a non-finite
+        coordinate.
         """
-        p, n = as_points_normals(points, normals, dim=3)
+        p, n, undefined = receivers(points, normals, dim=3, owner="SpotLight.irradiance")
         if _compiled.enabled(p.shape[0]):
             # The same formulas in the same order, compiled (the ``fast`` extra).
             cone = self.cutoff_deg != 180.0      # cut-off 180°: no cone, a point light
@@ -296,7 +298,7 @@ class SpotLight:
                 self._w_cutoff, self._w_inner, self._band, self.exponent)
         else:
             e = delta_irradiance(self.position, p, n, self.attenuation, cone=self._cone)
-        return apply_spectrum(e, self._spectrum)
+        return apply_spectrum(e, self._spectrum, undefined)
 
     def _cone(self, d: FloatArray, r: FloatArray, p: FloatArray, c: FloatArray) -> None:
         """Multiply c (k,) in place by I(θ)/I for receivers p with d = position − p, r = |d|."""

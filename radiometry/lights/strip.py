@@ -38,7 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from radiometry.lights.base import apply_spectrum, check_sides, positive, spectrum
 from radiometry.lights.point import map_blocks
-from radiometry.vectors import as_points_normals, as_vector, norm
+from radiometry.vectors import as_vector, norm, receivers
 
 __all__ = ["StripLight"]
 
@@ -143,10 +143,10 @@ class StripLight:
 
         Exactly 0 behind the receiver, on the strip's own line, and on its non-emitting side.
         """
-        p, n = as_points_normals(points, normals, dim=2)
+        p, n, undefined = receivers(points, normals, dim=2, owner="StripLight.irradiance")
         # Blocks that stay in cache: the formula makes ~30 temporaries per point.
         out = map_blocks(self._unit_irradiance, p, n, _BLOCK)
-        return apply_spectrum(out, self._spectrum)
+        return apply_spectrum(out, self._spectrum, undefined)
 
     def _unit_irradiance(self, p: NDArray[np.float64], n: NDArray[np.float64]
                          ) -> NDArray[np.float64]:

@@ -8,7 +8,10 @@ over the segment, split at the receiver's horizon crossing, at the point of the 
 to p and at geometric distances around it (so that receivers 1e-6 L away are resolved). It is
 computed at 40 digits (at least 30 survive the cancellation of the far-field cases) and checked
 by a second evaluation at 60 digits (agreement to 1e-20). It uses only mpmath and the profile
-definitions, never radiometry's closed forms. Run from the repository root:
+definitions, never radiometry's closed forms. Receiver normals are float64 unit vectors (the
+lights refuse others), and each non-zero row also stores ``normal_condition``, the answer's
+condition number with respect to the normal's components (see ``reference``), from which the
+tests derive their tolerance. Run from the repository root:
 
     python tests/data/generate_line_reference.py
 """
@@ -45,8 +48,14 @@ def cross(a, b):
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
-def reference(case: dict, dps: int) -> mp.mpf:
-    """E for unit strength (I' = 1 or Le = 1) at 'dps' digits."""
+def reference(case: dict, dps: int, condition: bool = False) -> mp.mpf:
+    """E for unit strength (I' = 1 or Le = 1) at 'dps' digits.
+
+    With ``condition``, the same integral with n·d replaced by Σ_i |n_i d_i| over the part of
+    the segment above the receiver's horizon: its ratio to E is the amplification of the
+    rounding of the receiver's normal and of the products n_i d_i (the receiver's condition
+    number with respect to its normal, 1 when n is along d, 1e8 at grazing n·d ~ 1e-8 |d|).
+    """
     mp.mp.dps = dps
     a, b = mpvec(case["start"]), mpvec(case["end"])
     p, n = mpvec(case["point"]), mpvec(case["normal"])
@@ -75,6 +84,8 @@ def reference(case: dict, dps: int) -> mp.mpf:
         d = [a[i] + t * e[i] - p[i] for i in range(3)]  # y − p
         r = mp.sqrt(dot(d, d))
         cos_r = max(dot(n, d), 0) / r
+        if condition:
+            cos_r = sum(abs(n[i] * d[i]) for i in range(3)) / r if cos_r > 0 else 0
         if profile == "isotropic":
             di = 1
         elif profile == "lambertian":
@@ -102,6 +113,13 @@ def reference(case: dict, dps: int) -> mp.mpf:
             if 0 < t < 1:
                 breaks.add(t)
     return mp.quad(integrand, sorted(breaks)) * length
+
+
+def unit_list(v) -> list[float]:
+    """A receiver normal rounded to a float64 unit vector (the lights refuse non-unit normals);
+    the reference is computed for these float64 components exactly."""
+    v = np.asarray(v, dtype=np.float64)
+    return list(map(float, v / np.linalg.norm(v)))
 
 
 def light_fields(profile: str, start, end, sides: str = "front", scale: float = 1.0) -> dict:
@@ -137,7 +155,7 @@ def stress_cases(profile: str) -> list[dict]:
             i += 1
             case = light_fields(profile, A, B, side)
             case.update(label=label, point=list(map(float, point)),
-                        normal=list(map(float, normal)), kind="stress")
+                        normal=unit_list(normal), kind="stress")
             rows.append(case)
     # Rounded (not dyadic) coordinates next to an end: b − p is then exact (Sterbenz) while
     # a − p is not, so only the nearer end keeps D to full precision.
@@ -157,7 +175,7 @@ def stress_cases(profile: str) -> list[dict]:
             facing = facing + perp if side != "back" else -facing - perp
             case["strip_normal"] = list(map(float, facing - (facing @ u_g) * u_g))
         case.update(label=label, point=list(map(float, point)),
-                    normal=list(map(float, normal)), kind="stress")
+                    normal=unit_list(normal), kind="stress")
         rows.append(case)
     for k, name in ((2.0**-20, "scale 1e-6"), (2.0**20, "scale 1e6")):
         for label, point, normal in [("near", A + 0.375 * E + 2.0**-20 * W, -W + E),
@@ -167,7 +185,7 @@ def stress_cases(profile: str) -> list[dict]:
             i += 1
             case = light_fields(profile, k * A, k * B, side, scale=k)
             case.update(label=f"{name} {label}", point=list(map(float, k * point)),
-                        normal=list(map(float, normal)), kind="stress")
+                        normal=unit_list(normal), kind="stress")
             rows.append(case)
     return rows
 
@@ -204,6 +222,8 @@ def main() -> None:
             raise RuntimeError(f"quadrature did not settle for {case}")
         case["E"] = float(check)
         case["E_digits"] = mp.nstr(check, 30)
+        if check != 0:
+            case["normal_condition"] = float(reference(case, 20, condition=True) / check)
     OUT.write_text(json.dumps(rows, indent=1) + "\n")
     print(f"wrote {len(rows)} cases to {OUT}")
 

@@ -53,7 +53,8 @@ def test_compiled_point_grazing_cosine_keeps_its_sign(compiled):
 def test_compiled_point_edge_cases(compiled):
     for att in ("inverse_square", (1.0, 0.0, 0.0), (0.0, 1.0, 1.0)):
         light = PointLight((1.0, 2.0, 3.0), 5.0, attenuation=att)
-        assert light.irradiance([[1.0, 2.0, 3.0]], [[0.0, 0.0, 1.0]])[0] == 0.0  # at the light
+        # At the light the irradiance is undefined (I/r² with r = 0): NaN, as numpy's 1/0·0.
+        assert np.isnan(light.irradiance([[1.0, 2.0, 3.0]], [[0.0, 0.0, 1.0]])[0])
     light = PointLight((0.0, 0.0, 1.0), 1.0)
     p = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 1.0], [0.0, 0.0, 2.0]])
     n = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])  # away, in-plane, above
@@ -87,8 +88,9 @@ def test_compiled_spot_outside_the_cone_or_behind_gives_exactly_zero(compiled):
     n = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [0.0, 0.0, 1.0],
                   [0.0, 0.0, 1.0]])
     e = spot.irradiance(p, n)
-    np.testing.assert_array_equal(e[[0, 1, 2, 4]], 0.0)  # away; 45° > 30°; behind; at it
+    np.testing.assert_array_equal(e[[0, 1, 2]], 0.0)  # away; 45° > 30°; behind
     assert e[3] > 0.0
+    assert np.isnan(e[4])  # at the light: undefined, NaN
 
 
 def test_compiled_cie171_case_5_2_illuminance_is_exact(compiled):
@@ -189,7 +191,7 @@ def test_compiled_point_gives_the_numpy_bits_at_extreme_scales_and_at_the_light(
     for k in (1e-140, 1e-6, 1e6, 1e140):
         position = k * np.array([0.1, 0.2, -0.3])
         p = k * rng.normal(size=(5000, 3))
-        p[:50] = position                        # receivers at the light: 0
+        p[:50] = position                        # receivers at the light: NaN
         p[50:100] = position + k * 1e-9 * rng.normal(size=(50, 3))
         n = _unit_rows(rng.normal(size=p.shape))
         # The OpenGL factor's (kc + kl d + kq d²) d overflows beyond d ~ 1e102.
@@ -197,7 +199,7 @@ def test_compiled_point_gives_the_numpy_bits_at_extreme_scales_and_at_the_light(
                                                                        (0.3, 0.7, 0.2)):
             e = _assert_same_bits(monkeypatch, PointLight(position, 2.0, attenuation=att), p,
                                   n, lit_at_least=2000)
-            np.testing.assert_array_equal(e[:50], 0.0)
+            assert np.isnan(e[:50]).all() and np.isfinite(e[50:]).all()
 
 
 def test_compiled_point_gives_the_numpy_bits_for_rgb_and_broadcast_inputs(monkeypatch):

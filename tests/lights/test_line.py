@@ -40,14 +40,23 @@ def _ids(case: dict) -> str:
 def test_line_light_matches_30_digit_quadrature_of_defining_integral(case):
     # Random configurations carry float64 input rounding (rtol 1e-13); the stress set (far
     # field 1e6 L, 1e-6 L from the segment or its ends, on the line's extension, grazing
-    # n·l ~ 1e-8, horizon crossings, scales 1e-6 and 1e6) is exactly representable (rtol 1e-12).
+    # n·l ~ 1e-8, horizon crossings, scales 1e-6 and 1e6) has dyadic geometry (rtol 1e-12).
+    # Receiver normals are float64 unit vectors, whose products n_i d_i round: the answer's own
+    # sensitivity to that is the stored condition number κ = ∫ Σ|n_i d_i| … / E (1e8 at
+    # grazing n·d ~ 1e-8 |d|), and the dot products and differences that carry n round at
+    # most ~8 times, so the tolerance also allows 8 κ units of 2^-53.
     got = build(case).irradiance(case["point"], case["normal"])
     assert got.shape == (1,)
     if case["E"] == 0.0:
         assert got[0] == 0.0
     else:
-        rtol = 1e-13 if case["kind"] == "random" else 1e-12
-        assert got[0] == pytest.approx(case["E"], rel=rtol, abs=0.0)
+        assert got[0] == pytest.approx(case["E"], rel=reference_rtol(case), abs=0.0)
+
+
+def reference_rtol(case: dict) -> float:
+    """Relative tolerance against a row of line_reference.json (see the test above)."""
+    rtol = 1e-13 if case["kind"] == "random" else 1e-12
+    return rtol + 8.0 * 2.0**-53 * case["normal_condition"]
 
 
 def test_line_light_reference_set_covers_every_profile_and_stress_case():
@@ -399,6 +408,8 @@ def test_line_light_is_exactly_zero_behind_the_receiver(profile, a, b, p, nrm, a
     a, b, p, n, side = cfg
     # Face the receiver away from both ends (then from the whole segment), with a margin.
     n = -(a - p) / np.linalg.norm(a - p) - (b - p) / np.linalg.norm(b - p) + 0.2 * n
+    assume(np.linalg.norm(n) > 1e-3)
+    n = n / np.linalg.norm(n)  # a unit normal, as the lights require
     assume(n @ (a - p) < -1e-3 * np.linalg.norm(a - p) and n @ (b - p) < -1e-3 * np.linalg.norm(
         b - p))
     assert _light(profile, a, b, side).irradiance(p, n)[0] == 0.0

@@ -13,7 +13,7 @@ import pytest
 
 from radiometry.lights import _compiled, _compiled_line
 from radiometry.lights.line import LineLight
-from tests.lights.test_line import _ids, build
+from tests.lights.test_line import _ids, build, reference_rtol
 
 pytestmark = pytest.mark.skipif(not _compiled.AVAILABLE, reason="the 'fast' extra (numba) "
                                 "is not installed")
@@ -31,14 +31,13 @@ def compiled(monkeypatch):
 @pytest.mark.parametrize("case", REFERENCE, ids=[_ids(c) for c in REFERENCE])
 def test_compiled_line_matches_30_digit_quadrature_of_defining_integral(compiled, case):
     # The tolerances of test_line.py: 1e-13 for random rows (input rounding), 1e-12 for the
-    # exactly representable stress set.
+    # dyadic stress set, plus the rounding of the unit normal amplified by its condition number.
     got = build(case).irradiance(case["point"], case["normal"])
     assert got.shape == (1,)
     if case["E"] == 0.0:
         assert got[0] == 0.0
     else:
-        rtol = 1e-13 if case["kind"] == "random" else 1e-12
-        assert got[0] == pytest.approx(case["E"], rel=rtol, abs=0.0)
+        assert got[0] == pytest.approx(case["E"], rel=reference_rtol(case), abs=0.0)
 
 
 @pytest.mark.parametrize("case", ROUNDED, ids=[_ids(c) for c in ROUNDED])

@@ -99,11 +99,13 @@ def test_point_light_grazing_cosine_keeps_its_digits_and_its_sign():
         assert (e > 0.0) == (e_ref > 0.0)
 
 
-def test_point_light_receiver_at_its_position_gets_zero_not_nan():
+def test_point_light_receiver_at_its_position_is_undefined_nan():
+    # E = I cos θ / r² has no value at r = 0 (no direction, no finite limit): undefined in,
+    # NaN out, for every attenuation; a receiver 1e-300 m away is finite.
     for att in ("inverse_square", (1.0, 0.0, 0.0), (0.0, 1.0, 1.0)):
         light = PointLight((1.0, 2.0, 3.0), 5.0, attenuation=att)
-        e = light.irradiance([[1.0, 2.0, 3.0]], [[0.0, 0.0, 1.0]])
-        assert e[0] == 0.0
+        e = light.irradiance([[1.0, 2.0, 3.0], [1.0, 2.0, 3.0 - 1e-15]], [[0.0, 0.0, 1.0]] * 2)
+        assert np.isnan(e[0]) and np.isfinite(e[1]) and e[1] > 0.0
 
 
 def test_point_light_behind_the_receiver_gives_exactly_zero():

@@ -157,7 +157,7 @@ def test_spot_light_outside_the_cone_or_behind_gives_exactly_zero():
     e = spot.irradiance(p, n)
     np.testing.assert_array_equal(e[:3], 0.0)  # facing away; 45° > 30°; behind the spot
     assert e[3] > 0.0
-    assert spot.irradiance([[0.0, 0.0, 1.0]], [[0.0, 0.0, 1.0]])[0] == 0.0  # at the light
+    assert np.isnan(spot.irradiance([[0.0, 0.0, 1.0]], [[0.0, 0.0, 1.0]])[0])  # at the light
 
 
 def test_spot_light_wide_uniform_cone_equals_a_point_light_in_front():
