@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import os
 
 import numpy as np
 
@@ -36,9 +37,16 @@ MIN_RECEIVERS = 262144
 SIDES = {"front": 0, "back": 1, "both": 2}
 
 
+#: Environment variable that switches the compiled path off when set to ``0`` (or ``off``,
+#: ``false``, ``no``): every light then runs its numpy path, numba installed or not. Read at
+#: each call, so that a test or a process can change it.
+SWITCH = "RADIOMETRY_COMPILED"
+
+
 def enabled(count: int) -> bool:
     """Whether ``count`` receivers are evaluated by the compiled kernels."""
-    return AVAILABLE and count >= MIN_RECEIVERS
+    return (AVAILABLE and count >= MIN_RECEIVERS
+            and os.environ.get(SWITCH, "1").strip().lower() not in ("0", "off", "false", "no"))
 
 
 #: Dekker's splitting constant 2^27 + 1 for float64 (as :data:`radiometry.exact.SPLITTER`).
@@ -102,18 +110,20 @@ def _emits(sides, pz):  # pragma: no cover - compiled
     return pz != 0.0
 
 
-def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, e, amp,
-                     far):  # pragma: no cover - compiled
-    """For every receiver: e = (−½ or ½)·contour sum (0 where nothing emits towards it), the
-    sum's amplification of its terms' rounding (0 where nothing emits), and whether it is
-    farther than the far-field radius (far2 its square)."""
+def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, off_plane,
+                     plane_ulps, e, amp, far):  # pragma: no cover - compiled
+    """For every receiver: e = (−½ or ½)·contour sum (0 where nothing emits towards it, in the
+    light's plane included: |pz| <= off_plane + plane_ulps·2^-53·(|px| + |py| + |pz|), as
+    polygon._Loop.in_plane_band), the sum's amplification of its terms' rounding (0 where
+    nothing emits), and whether it is farther than the far-field radius (far2 its square)."""
     m = vx.size
     for k in numba.prange(p.shape[0]):
         px, py, pz, nx, ny, nz = _local(p, n, k, centroid, frame)
         e[k] = 0.0
         amp[k] = 0.0
         far[k] = False
-        if not _emits(sides, pz):
+        band = (abs(px) + abs(py) + abs(pz)) * (plane_ulps * 2.0**-53) + off_plane
+        if not _emits(sides, pz) or abs(pz) <= band:
             continue
         hmin = math.inf
         hmax = -math.inf
@@ -429,14 +439,18 @@ def load() -> None:
 
 def polygon_contour(p: np.ndarray, n: np.ndarray, vx: np.ndarray, vy: np.ndarray,
                     frame: np.ndarray, centroid: np.ndarray, sides: str, convex: bool,
-                    far2: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(e, amplification, far) of :func:`_polygon_contour` for receivers p, n (N, 3)."""
+                    far2: float, off_plane: float = 0.0, plane_ulps: float = 16.0
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(e, amplification, far) of :func:`_polygon_contour` for receivers p, n (N, 3); receivers
+    within off_plane + plane_ulps units of rounding of |p − centroid|₁ of the light's plane
+    are in it (see ``polygon.PLANE_ULPS``)."""
     load()
     e = np.empty(p.shape[0])
     amp = np.empty(p.shape[0])
     far = np.empty(p.shape[0], dtype=np.bool_)
     _polygon_contour(np.ascontiguousarray(p), np.ascontiguousarray(n), vx, vy, frame, centroid,
-                     SIDES[sides], convex, far2, e, amp, far)
+                     SIDES[sides], convex, far2, float(off_plane), float(plane_ulps), e, amp,
+                     far)
     return e, amp, far
 
 

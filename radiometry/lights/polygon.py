@@ -61,6 +61,20 @@ inputs that are not exact the relative error can reach eps·r/|H|. Vertices must
 ``PLANARITY_RTOL`` × diameter of their mean plane; the contour sum uses their projections onto
 it, the quadrature and its heights the vertices as given.
 
+Receivers in the light's plane, including its edges and vertices. There cos θe = 0 over the
+whole light, so the defining integral is exactly 0, inside the polygon, outside it and on its
+boundary alike: E = 0 is the value in the plane and its limit along the plane from every side.
+(Approached from off the plane there is no single limit at a boundary point: above a vertex
+with interior angle γ, E tends to the irradiance from a wedge of angle γ when the receiver comes
+down along the light's normal, and to other values along other paths, which is why the value in
+the plane is the only convention that is continuous within it.) The plane is known only to
+within the vertices' largest distance from their mean plane and the receiver's height only to
+the rounding of its frame change, so a receiver counts as in the plane when its height is at
+most that distance plus ``PLANE_ULPS`` units of rounding of its distance from the centroid: a
+receiver given exactly at a vertex or on an edge of a tilted light (whose computed height is
+rounding noise, either sign) gets 0, the same as in an axis-aligned frame where that height
+is exactly 0.
+
 Compiled path. With the optional ``fast`` extra (numba) and at least
 ``_compiled.MIN_RECEIVERS`` receivers, the contour sums (frame change, clip, edge terms,
 amplification) are computed by a compiled kernel (:mod:`radiometry.lights._compiled`) with the
@@ -88,7 +102,7 @@ from numpy.typing import ArrayLike, NDArray
 from radiometry.lights import _compiled
 from radiometry.lights.base import apply_spectrum, check_sides, spectrum
 from radiometry.lights.point import map_blocks, run_in_blocks
-from radiometry.vectors import as_points_normals, as_vector
+from radiometry.vectors import as_vector, receivers
 
 __all__ = ["PolygonLight", "RectLight", "PLANARITY_RTOL", "FAR_FIELD_RATIO"]
 
@@ -96,6 +110,13 @@ FloatArray = NDArray[np.float64]
 
 #: A vertex may lie off the polygon's mean plane by at most this fraction of its diameter [1].
 PLANARITY_RTOL = 1e-9
+#: A receiver is in the light's plane when its height above that plane is at most the vertices'
+#: largest distance from it plus this many units of rounding (2^-53) of its distance from the
+#: centroid, |px| + |py| + |pz| in the light's frame: the height is the rounded sum
+#: Σ (p_k − c_k) f_k, whose error is at most ~8 ulps of |p − c|₁ (a rounding each for p_k − c_k,
+#: the products and the two additions; a few for the computed unit normal f), and |p − c|₁ is at
+#: most √3 (|px| + |py| + |pz|) [1].
+PLANE_ULPS = 16.0
 #: Edges of a RectLight count as perpendicular when |e1·e2| <= this × |e1||e2| [1].
 PERPENDICULAR_RTOL = 1e-9
 #: Receivers farther than this many circumradii from the centroid use the far-field quadrature [1].
@@ -319,8 +340,9 @@ class PolygonLight:
 
         Exactly 0 behind the receiver, in the polygon's plane and on its non-emitting side.
         """
-        p, n = as_points_normals(points, normals, dim=3)
-        return apply_spectrum(self._loop.unit_irradiance(p, n, self.sides), self._spectrum)
+        p, n, undefined = receivers(points, normals, dim=3, owner="PolygonLight.irradiance")
+        e = self._loop.unit_irradiance(p, n, self.sides)
+        return apply_spectrum(e, self._spectrum, undefined)
 
 
 def plane_frame(normal: FloatArray) -> FloatArray:
@@ -370,6 +392,18 @@ class _Loop:
         ex, ey = np.roll(self.vx, -1) - self.vx, np.roll(self.vy, -1) - self.vy
         turn = ex * np.roll(ey, -1) - ey * np.roll(ex, -1)
         self.convex = bool(np.all(turn >= 0.0))
+        #: How far the vertices lie from the plane of the contour (their projections) [m]:
+        #: receivers within that (plus rounding) of the plane are in it (see ``PLANE_ULPS``).
+        self.off_plane = float(np.max(np.abs(local[:, 2])))
+
+    def in_plane_band(self, px: FloatArray, py: FloatArray, pz: FloatArray) -> FloatArray:
+        """Half-width [m] of the band about the light's plane whose receivers are in it, (N,)
+        for local coordinates (N,) each: ``off_plane`` + PLANE_ULPS·2^-53·(|px|+|py|+|pz|)."""
+        band = np.abs(px) + np.abs(py)
+        band += np.abs(pz)
+        band *= PLANE_ULPS * 2.0**-53
+        band += self.off_plane
+        return band
 
     def unit_irradiance(self, p: FloatArray, n: FloatArray, sides: str) -> FloatArray:
         """Irradiance for Le = 1 at points p (N,3) with normals n (N,3), shape (N,).
@@ -381,7 +415,7 @@ class _Loop:
         if _compiled.enabled(p.shape[0]):
             e, amp, far = _compiled.polygon_contour(
                 p, n, self.vx, self.vy, self.frame, self.centroid, sides, self.convex,
-                (FAR_FIELD_RATIO * self.radius) ** 2)
+                (FAR_FIELD_RATIO * self.radius) ** 2, self.off_plane, PLANE_ULPS)
             rows = np.flatnonzero(_flagged(amp, far))
             if rows.size:
                 e[rows] = self._repair_rows(p[rows], n[rows], amp[rows], far[rows], e[rows])
@@ -425,12 +459,15 @@ class _Loop:
                n: FloatArray) -> FloatArray:
         px, py, pz = pl
         nx, ny, nz = nloc
+        # In the light's plane (to the rounding of its height and the vertices' planarity),
+        # nothing emits towards the receiver: cos θe = 0 over the whole light (module notes).
+        band = self.in_plane_band(px, py, pz)
         if sides == "front":
-            emits = pz > 0.0
+            emits = pz > band
         elif sides == "back":
-            emits = pz < 0.0
+            emits = pz < -band
         else:
-            emits = pz != 0.0
+            emits = np.abs(pz) > band
         ax, ay, h = self._corners(px, py, pz, nx, ny, nz)
         hmin, hmax = h.min(axis=0), h.max(axis=0)
         active = emits & (hmax > 0.0)
