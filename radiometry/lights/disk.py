@@ -105,7 +105,7 @@ from radiometry.lights import _compiled
 from radiometry.lights.base import apply_spectrum, check_sides, positive, spectrum
 from radiometry.lights.point import map_blocks
 from radiometry.lights.polygon import _edge_term, plane_frame, to_frame
-from radiometry.vectors import as_points_normals, as_vector
+from radiometry.vectors import as_vector, receivers
 
 __all__ = ["DiskLight", "FAR_FIELD_RATIO", "CANCELLATION_LIMIT"]
 
@@ -254,7 +254,7 @@ class DiskLight:
 
         Exactly 0 behind the receiver, in the disk's plane and on its non-emitting side.
         """
-        p, n = as_points_normals(points, normals, dim=3)
+        p, n, undefined = receivers(points, normals, dim=3, owner="DiskLight.irradiance")
 
         def chunk(pb: FloatArray, nb: FloatArray) -> FloatArray:
             # Height of the centre above each receiver's plane, from world coordinates.
@@ -275,10 +275,10 @@ class DiskLight:
             rows = np.flatnonzero(redo)
             if rows.size:
                 e[rows] = chunk(p[rows], n[rows])
-            return apply_spectrum(np.maximum(e, 0.0), self._spectrum)
+            return apply_spectrum(np.maximum(e, 0.0), self._spectrum, undefined)
 
         e = map_blocks(chunk, p, n, _CHUNK)
-        return apply_spectrum(e, self._spectrum)
+        return apply_spectrum(e, self._spectrum, undefined)
 
     def _horizon_gap(self, p: FloatArray, n: FloatArray) -> tuple[FloatArray, FloatArray]:
         """:func:`horizon_gap` for this disk [m]."""
@@ -511,15 +511,24 @@ def _segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0, 
     j_arc = 2.0 / b * np.arctan2(b * sin_a, x_arg)
     # ∫ sin θ / D = (1/k) log1p(x), x = 2k sin θm sin α / D1, without dividing by k;
     # D1 = A − k cos θ1 = (A − k) + 2k sin²(θ1/2).
-    d1 = amk + 2.0 * k * s1 ** 2
-    ratio = 2.0 * np.sin(theta_m) * sin_a / d1
-    x = k * ratio
-    small = np.abs(x) < 1e-300
-    log_ratio = np.divide(np.log1p(x), x, out=np.ones_like(x), where=~small)
-    k_sin = ratio * log_ratio
-    # ∫ cos θ / D = k ΔΘ/(B(A+B)) + (ΔΘ − Δ)/k, the second from the rotated half-angle vectors.
+    # ∫ sin θ / D = (1/k) log(D2/D1), D_i = A − k cos θ_i = (A − k) + 2k sin²(θ_i/2), each a sum of
+    # non-negative terms (so D2/D1 > 0 whatever the rounding). Where D2/D1 is near 1,
+    # log1p(x) with x = (D2 − D1)/D1 = 2k sin θm sin α / D1 (exact difference, not divided by
+    # k); elsewhere the logarithm of the ratio, whose terms carry their own digits.
     h1, h2 = 0.5 * theta1, 0.5 * theta1 + alpha
     c1, c2, s2 = np.cos(h1), np.cos(h2), np.sin(h2)
+    d1 = amk + 2.0 * k * s1 ** 2
+    d2 = amk + 2.0 * k * s2 ** 2
+    ratio = 2.0 * np.sin(theta_m) * sin_a / d1
+    x = k * ratio
+    near_one = np.abs(x) <= 0.5
+    small = np.abs(x) < 1e-300                 # log1p(x)/x → 1
+    log_ratio = np.divide(np.log1p(np.where(near_one, x, 0.0)), x, out=np.ones_like(x),
+                          where=near_one & ~small)
+    k_sin = ratio * log_ratio
+    wide = np.flatnonzero(~near_one)           # |x| > 0.5: k > 0 there
+    k_sin[wide] = np.log(d2[wide] / d1[wide]) / k[wide]
+    # ∫ cos θ / D = k ΔΘ/(B(A+B)) + (ΔΘ − Δ)/k, the second from the rotated half-angle vectors.
     sv = b / amk                               # √((A + k)/(A − k))
     re = (c1 * c2 + sv * sv * s1 * s2) * cos_a + sv * sin_a * sin_a
     im1 = sin_a * 2.0 * (c1 * c2 - sv * s1 * s2) / (b + amk)
@@ -543,8 +552,12 @@ def _segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0, 
     # Chord from the arc's end back to its start, as a straight edge of the plane z = 0.
     xa, ya = big_r * np.cos(phi0 + alpha) - px, big_r * np.sin(phi0 + alpha) - py
     xb, yb = big_r * np.cos(phi0 - alpha) - px, big_r * np.sin(phi0 - alpha) - py
-    ex, ey = xb - xa, yb - ya
-    chord = _edge_term(xa, ya, xb, yb, ex, ey, ex * ex + ey * ey, pz, pz * pz, nx, ny, nz)
+    # The chord and the receiver both lie in the receiver's plane, so a × b is parallel to n:
+    # its term β n·unit(a × b) is exactly −β (the receiver sits at pz/s above the chord's line
+    # within that plane, s = |(nx, ny)|), and |a × b| = |b − a| pz/s = 2R sin α pz/s. Formed
+    # from its components instead (x_a y_b − y_a x_b cancels to ~pz R), the unit factor is
+    # rounding noise for a receiver close to the disk's plane.
+    chord = -np.arctan2(2.0 * big_r * sin_a * pz / np.hypot(nx, ny), xa * xb + ya * yb + pz * pz)
     total = arc + chord
     # How much the sum's rounding is amplified by the cancellation of its two parts.
     amplification = np.divide(np.abs(arc) + np.abs(chord), np.abs(total),
