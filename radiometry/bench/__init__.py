@@ -2,8 +2,10 @@
 pytest (they live in the package, not under ``tests/``, and no function is named ``test_*``).
 
 Every module of this package that defines ``run(quick: bool) -> str`` contributes one markdown
-section to ``docs/performance.md``; :func:`main` runs them in name order and writes the file with
-the date and a description of the machine.
+section to the report; :func:`main` runs them in name order and returns the report with the date
+and a description of the machine. The report goes to stdout unless a file is asked for: the
+repository's record is regenerated with ``radiometry bench --out docs/performance.md``, and a
+bare ``radiometry bench`` (or ``--quick``) leaves ``docs/`` alone.
 """
 
 from __future__ import annotations
@@ -70,15 +72,23 @@ def sections() -> list[str]:
     return sorted(names, key=lambda n: (n not in _FIRST, _FIRST.index(n) if n in _FIRST else 0, n))
 
 
-def main(quick: bool = False, out: str | None = "docs/performance.md") -> str:
-    """Run every benchmark module and write the report.
+def images_dir(out: str | Path | None) -> Path:
+    """Where a full run puts its plots: ``images/bench/`` beside ``out``, the report's
+    markdown links them relative to it; ``./images/bench/`` when the report goes to stdout."""
+    return (Path(out).parent if out is not None else Path.cwd()) / "images" / "bench"
+
+
+def main(quick: bool = False, out: str | None = None) -> str:
+    """Run every benchmark module and return the report; write it only when ``out`` is given.
 
     Parameters
     ----------
     quick : bool
         Smaller problems and fewer repetitions (a smoke run, numbers not for the record).
     out : str or None
-        Markdown file to write (its directory is created); None only returns the text.
+        Markdown file to write (its directory is created), e.g. ``docs/performance.md`` for
+        the repository's record; None (the default) writes no report file. A full run's plots
+        go to :func:`images_dir` of ``out``; quick runs write none.
 
     Returns
     -------
@@ -87,11 +97,15 @@ def main(quick: bool = False, out: str | None = "docs/performance.md") -> str:
     """
     stamp = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     parts = ["# Performance", "",
-             f"Measured {stamp}{' (quick run)' if quick else ''} by `python -m radiometry.bench`."
-             " Regenerate with that command; every section comes from one module of "
-             "`radiometry/bench/`.", "", "## Machine", "", machine(), ""]
+             f"Measured {stamp}{' (quick run)' if quick else ''} by `radiometry bench`."
+             " Regenerate with `radiometry bench --out docs/performance.md`; every section "
+             "comes from one module of `radiometry/bench/`.", "", "## Machine", "", machine(),
+             ""]
+    images = images_dir(out)
     for name in sections():
         module = importlib.import_module(f"{__name__}.{name}")
+        if hasattr(module, "_IMAGES"):
+            module._IMAGES = images  # the plots go beside the report, never into docs/ unasked
         run = getattr(module, "run", None)
         if not callable(run):
             continue
