@@ -143,7 +143,8 @@ class Result:
     def to_csv(self, path: str | Path | IO[str]) -> None:
         """Write one row per point with the columns of :meth:`columns`.
 
-        Numbers are written with 17 significant digits (round-trip float64); ``z`` is empty in
+        Numbers are the shortest text that reads back as the same float64 (``repr``: ``0.03``,
+        not ``0.029999999999999999``); ``z`` is empty in
         2D scenes. ``path`` may be a file name or an open text file (e.g. ``sys.stdout``).
         """
         if isinstance(path, (str, Path)):
@@ -168,7 +169,7 @@ class Result:
             v = getattr(self, q)
             blocks.append(v if v.ndim == 2 else v[:, None])
         table = np.hstack(blocks)
-        cells = ["%.17g"] * table.shape[1]
+        cells = ["%r"] * table.shape[1]  # repr of a float: shortest round-trip text
         if self.dim == 2:
             cells.insert(3, "")  # z is empty in 2D
         # One %-format per row: the CSV of a million points stays a few seconds.
@@ -230,7 +231,8 @@ def _interreflection(scene: Scene, surface: Surface, s: FloatArray,
     if cached is not None and cached[0]() is scene:
         solution = cached[1]
     else:
-        solution = solve_interreflection(list(scene.surfaces), list(scene.lights), tol=tol)
+        solution = solve_interreflection(list(scene.surfaces), list(scene.lights), tol=tol,
+                                          warn=False)
         if len(_SOLUTIONS) >= _CACHE_SIZE:
             _SOLUTIONS.pop(next(iter(_SOLUTIONS)))
         _SOLUTIONS[key] = (weakref.ref(scene), solution)

@@ -64,6 +64,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 
 from radiometry.lights.strip import StripLight
+from radiometry.quadrature import RadiometryIntegrationWarning
 from radiometry.radiosity.form_factors import direct_irradiance, kernel, line_kernel, operator_rows
 from radiometry.radiosity.geometry import LinePiece, line_breakpoints
 from radiometry.radiosity.mesh import Mesh, build_mesh, gauss_legendre
@@ -107,6 +108,10 @@ PROBES = 48
 INDICATOR_FLOOR = 1e-4
 #: Finest level tolerance [1]: beyond it rounding dominates.
 MIN_LEVEL_TOL = 1e-15
+#: Bytes of operator rows (points × unknowns, float64) that :meth:`Interreflection.evaluate`
+#: forms at once; its other temporaries are a few times that (about 3.5 times measured on
+#: Bonus 2), so an evaluation's working memory stays near 100 MB whatever the number of points.
+EVAL_BLOCK_BYTES = 1 << 25
 
 
 @dataclass(frozen=True)
@@ -246,6 +251,17 @@ class Interreflection:
         1 (scalar) or 3 (RGB).
     unknowns : int
         Unknowns of the fine solve.
+    tol : float
+        The target relative error [1] asked of :func:`solve_interreflection`.
+    achieved : float
+        Largest relative error estimate at the feedback's probe points [1] (within
+        INDICATOR_RANGE scene sizes of each surface's origin, where E is above INDICATOR_FLOOR
+        of the surface's peak).
+    converged : bool
+        ``achieved <= tol``. When False, :func:`solve_interreflection` has warned
+        (:class:`~radiometry.quadrature.RadiometryIntegrationWarning`); the error estimates
+        of :meth:`evaluate` stay honest bounds. Points beyond the probes (the far field) are
+        not covered: compare :meth:`evaluate`'s ``err_est`` with tol there.
     """
 
     surfaces: list[Surface]
@@ -257,6 +273,9 @@ class Interreflection:
     _richer: list[_Richer] = field(repr=False)
     _bound: FloatArray = field(repr=False)   # bound on |B − B_N| at the nodes, (N, C)
     _node_err: FloatArray = field(repr=False)  # bound on the E_ind error at the nodes, (N, C)
+    tol: float = float("nan")
+    achieved: float = float("nan")
+    converged: bool = False
 
     @property
     def unknowns(self) -> int:
@@ -293,9 +312,18 @@ class Interreflection:
             return e_dir[:, 0], e_ind[:, 0], est[:, 0]
         return e_dir, e_ind, est
 
+    @property
+    def block_points(self) -> int:
+        """Output points evaluated at once by :meth:`evaluate`: the operator rows of a block
+        (points × unknowns float64) take at most :data:`EVAL_BLOCK_BYTES`, so the memory of an
+        evaluation does not grow with the number of points beyond its output arrays."""
+        width = max(self._fine.size, max((r.s.size for r in self._richer), default=0), 1)
+        return max(1, EVAL_BLOCK_BYTES // (8 * width))
+
     def _evaluate_parts(self, surface: Surface | str, s: ArrayLike
                         ) -> tuple[FloatArray, FloatArray, dict[str, FloatArray]]:
-        """E_direct, E_indirect (N, C) and the terms of the error estimate (N, C) [W m^-2]."""
+        """E_direct, E_indirect (N, C) and the terms of the error estimate (N, C) [W m^-2],
+        in blocks of :attr:`block_points` points (each point's values depend on it alone)."""
         i = self._index(surface)
         s = np.atleast_1d(np.asarray(s, dtype=np.float64))
         surf = self.surfaces[i]
@@ -303,6 +331,23 @@ class Interreflection:
                 or np.any(s > surf.s_max):
             raise ValueError(f"Interreflection.evaluate.s must be finite distances in "
                              f"[0, {surf.s_max}] along {surf.name!r}, got {s!r}")
+        step = self.block_points
+        if s.size <= step:
+            return self._evaluate_block(i, s)
+        shape = (s.size, self.channels)
+        e_dir, e_ind = np.empty(shape), np.empty(shape)
+        parts: dict[str, FloatArray] = {}
+        for k0 in range(0, s.size, step):
+            d, e, p = self._evaluate_block(i, s[k0:k0 + step])
+            e_dir[k0:k0 + step], e_ind[k0:k0 + step] = d, e
+            for name, v in p.items():
+                parts.setdefault(name, np.empty(shape))[k0:k0 + step] = v
+        return e_dir, e_ind, parts
+
+    def _evaluate_block(self, i: int, s: FloatArray
+                        ) -> tuple[FloatArray, FloatArray, dict[str, FloatArray]]:
+        """:meth:`_evaluate_parts` at distances s (M,) on surface i, all at once."""
+        surf = self.surfaces[i]
         x = surf.point_at(s)
         nx = surf.normals(s.size)
         e_dir = _direct(self.lights, self._fine.parts, i, x, nx, self.channels)
@@ -1062,7 +1107,7 @@ def _achieved(sol: Interreflection) -> float:
 
 
 def solve_interreflection(surfaces: list[Surface], lights: list[StripLight],
-                          tol: float = 1e-10) -> Interreflection:
+                          tol: float = 1e-10, *, warn: bool = True) -> Interreflection:
     """Solve 2D interreflection between Lambertian surfaces lit by strip lights.
 
     Parameters
@@ -1075,11 +1120,22 @@ def solve_interreflection(surfaces: list[Surface], lights: list[StripLight],
         Opaque lights block light between surfaces; their non-emitting sides are black.
     tol : float
         Target relative error [1] of the irradiance; sets the discretisation.
+    warn : bool
+        Warn when tol is not met at the probe points (keyword only; :func:`radiometry.solve`
+        passes False and warns about its own output points instead).
 
     Returns
     -------
     Interreflection
-        ``sol.evaluate(surface, s)`` → (E_direct, E_indirect, err_est), each (N,) or (N, 3).
+        ``sol.evaluate(surface, s)`` → (E_direct, E_indirect, err_est), each (N,) or (N, 3);
+        ``sol.converged`` says whether the estimate met tol at the probe points, ``sol.achieved``
+        what it reached there.
+
+    Warns
+    -----
+    RadiometryIntegrationWarning
+        When the error estimate still misses tol at the probe points after MAX_REFINE
+        re-solves (or at the finest level, MIN_LEVEL_TOL); the best solution is returned.
 
     Examples
     --------
@@ -1107,8 +1163,9 @@ def solve_interreflection(surfaces: list[Surface], lights: list[StripLight],
     # about proportional to the level tolerance), at most MAX_REFINE times; the solution
     # with the smallest estimate is returned.
     level_tol = tol * START_FACTOR
-    previous, best, best_achieved = np.inf, None, np.inf
+    previous, best, best_achieved, solves = np.inf, None, np.inf, 0
     for _ in range(MAX_REFINE + 1):
+        solves += 1
         level = levels_for(level_tol)[1]
         fine = _discretise(surfaces, lights, level, scale, channels)
         sol = _estimate(surfaces, lights, fine, scale, channels, rgb)
@@ -1122,5 +1179,14 @@ def solve_interreflection(surfaces: list[Surface], lights: list[StripLight],
         step = 0.5 * tol / achieved if achieved <= 0.5 * previous else 0.1
         previous = achieved
         level_tol = max(level_tol * max(step, 1e-3), MIN_LEVEL_TOL)
-    return best
+    converged = best_achieved <= tol
+    if warn and not converged:
+        warnings.warn(f"solve_interreflection: tolerance not met: the largest relative error "
+                      f"estimate at the probe points is {best_achieved:.3g} > tol = {tol:.3g} "
+                      f"after {solves} solve(s) (best at level tolerance "
+                      f"{best._fine.level.tol:.3g}); "
+                      f"evaluate()'s err_est is the honest bound",
+                      RadiometryIntegrationWarning, stacklevel=2)
+    return dataclasses.replace(best, tol=float(tol), achieved=float(best_achieved),
+                               converged=bool(converged))
 
