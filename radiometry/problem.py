@@ -61,6 +61,22 @@ __all__ = [
 #: vertex from the best-fit plane divided by the polygon's diameter.
 PLANARITY_RTOL = 1e-9
 
+#: Largest magnitude [m] of a coordinate, an edge or a length in a problem file. The closed
+#: forms and the radiosity kernels take squares, cubes and fourth powers of distances, which
+#: overflow float64 (1.8e308) from about 1e77 m (measured: a strip or a rect light at 1e100 m
+#: overflows); 1e50 m leaves a margin of 1e100 in the fourth power.
+MAX_LENGTH = 1e50
+#: Smallest non-zero length [m] of a strip, a line light's width or a radius: the mirror of
+#: MAX_LENGTH (a disk of radius 1e-100 m already underflows to 0/0).
+MIN_LENGTH = 1e-50
+#: Range [unit of the field] of a non-zero strength (radiance, intensity, irradiance, power,
+#: colour, albedo): with distances within MIN_LENGTH … MAX_LENGTH the irradiance then stays
+#: within about 1e-200 … 1e200 W m^-2, far from overflow and from subnormal numbers.
+MIN_STRENGTH, MAX_STRENGTH = 1e-100, 1e100
+#: Keys whose vectors are positions or edges [m] (directions and normals are not limited).
+_METRE_KEYS = frozenset({"position", "start", "end", "center", "corner", "edge1", "edge2",
+                         "origin"})
+
 #: Module and class of each light kind (imported when a file uses it).
 LIGHT_MODULES: dict[str, tuple[str, str]] = {
     "point": ("radiometry.lights.point", "PointLight"),
@@ -233,7 +249,17 @@ class _Table:
 
     def vector(self, key: str, nonzero: bool = False, default: Any = _MISSING
                ) -> NDArray[np.float64]:
-        return _vector(self.raw(key, default), self.dim, self.path, self.field(key), nonzero)
+        return _vector(self.raw(key, default), self.dim, self.path, self.field(key), nonzero,
+                       metres=key in _METRE_KEYS)
+
+    def length(self, key: str) -> float:
+        """A length [m] > 0 within MIN_LENGTH … MAX_LENGTH (strip length, width, radius)."""
+        x = self.number(key, minimum=0.0, strict=True)
+        if not MIN_LENGTH <= x <= MAX_LENGTH:
+            raise self.error(key, f"must be within {MIN_LENGTH:g} … {MAX_LENGTH:g} m (lengths "
+                                  f"beyond that overflow or underflow float64 arithmetic)",
+                             self.raw(key))
+        return x
 
     def strength(self, key: str) -> float | list[float]:
         """A non-negative number or an RGB triple (radiance, intensity, colour, albedo)."""
@@ -264,8 +290,8 @@ def _number(v: Any, path: str, field: str, minimum: float | None = None,
     return x
 
 
-def _vector(v: Any, dim: int, path: str, field: str, nonzero: bool = False
-            ) -> NDArray[np.float64]:
+def _vector(v: Any, dim: int, path: str, field: str, nonzero: bool = False,
+            metres: bool = False) -> NDArray[np.float64]:
     mode = f"{dim}d"
     if not isinstance(v, list) or not all(_is_number(x) for x in v):
         raise ProblemError(path, field, f"must be a list of {dim} numbers", v)
@@ -276,6 +302,10 @@ def _vector(v: Any, dim: int, path: str, field: str, nonzero: bool = False
         raise ProblemError(path, field, "must be finite", v)
     if nonzero and not np.any(a != 0.0):
         raise ProblemError(path, field, "must be a non-zero vector", v)
+    if metres and np.any(np.abs(a) > MAX_LENGTH):
+        raise ProblemError(path, field, f"coordinates must be within ±{MAX_LENGTH:g} m "
+                                        f"(beyond that the geometry overflows float64 "
+                                        f"arithmetic)", v)
     return a
 
 
@@ -288,8 +318,19 @@ def _strength(v: Any, path: str, field: str) -> float | list[float]:
             raise ProblemError(path, field, "must be finite", v)
         if any(x < 0.0 for x in xs):
             raise ProblemError(path, field, "must be >= 0", v)
+        for x in xs:
+            _strength_range(x, v, path, field)
         return xs
-    return _number(v, path, field, minimum=0.0)
+    return _strength_range(_number(v, path, field, minimum=0.0), v, path, field)
+
+
+def _strength_range(x: float, v: Any, path: str, field: str) -> float:
+    """``x`` when it is 0 or within MIN_STRENGTH … MAX_STRENGTH, else a ProblemError."""
+    if x != 0.0 and not MIN_STRENGTH <= x <= MAX_STRENGTH:
+        raise ProblemError(path, field, f"must be 0 or within {MIN_STRENGTH:g} … "
+                                        f"{MAX_STRENGTH:g} (beyond that the irradiance "
+                                        f"overflows or loses its digits in float64)", v)
+    return x
 
 
 _OWNER_FIELD = re.compile(r"^[A-Z]\w*(?: '[^']*')?\.(\w+)")
@@ -418,11 +459,11 @@ def _line(t: _Table, kw: dict[str, Any]) -> Any:
                       t.raw("end"))
     kw["profile"] = profile
     if profile == "lambertian":
-        kw["width"] = t.number("width", minimum=0.0, strict=True)
+        kw["width"] = t.length("width")
         kw["normal"] = t.vector("normal", nonzero=True)
         _sides(t, kw)
     elif profile == "cylinder":
-        kw["radius"] = t.number("radius", minimum=0.0, strict=True)
+        kw["radius"] = t.length("radius")
     return _strength_or_power(t, strength_key, kw)
 
 
@@ -431,7 +472,7 @@ def _polygon(t: _Table, kw: dict[str, Any]) -> Any:
     raw = t.raw("vertices")
     if not isinstance(raw, list) or len(raw) < 3:
         raise t.error("vertices", "must be a list of at least 3 vertices", raw)
-    v = np.array([_vector(p, 3, t.path, f"{t.field('vertices')}[{i}]")
+    v = np.array([_vector(p, 3, t.path, f"{t.field('vertices')}[{i}]", metres=True)
                   for i, p in enumerate(raw)])
     centred = v - v.mean(axis=0)
     diameter = float(np.max(np.linalg.norm(centred, axis=1))) * 2.0
@@ -464,7 +505,7 @@ def _disk(t: _Table, kw: dict[str, Any]) -> Any:
                  "a disk light")
     kw["center"] = t.vector("center")
     kw["normal"] = t.vector("normal", nonzero=True)
-    kw["radius"] = t.number("radius", minimum=0.0, strict=True)
+    kw["radius"] = t.length("radius")
     _sides(t, kw)
     return _strength_or_power(t, "radiance", kw)
 
@@ -487,10 +528,15 @@ def _strip(t: _Table, kw: dict[str, Any]) -> Any:
                           t.raw("end"))
     else:
         center = t.vector("center")
-        half = 0.5 * t.number("length", minimum=0.0, strict=True)
+        length = t.length("length")
         tilt = math.radians(t.number("tilt_deg"))  # degrees → radians, here at the boundary
         d = np.array([math.cos(tilt), math.sin(tilt)])
-        kw["start"], kw["end"] = center - half * d, center + half * d
+        kw["start"], kw["end"] = center - 0.5 * length * d, center + 0.5 * length * d
+        if not np.any(kw["end"] != kw["start"]):
+            raise t.error("length", f"too small to tell its endpoints apart in float64 at "
+                                    f"center = {center.tolist()} (the spacing of float64 "
+                                    f"there is {float(np.max(np.spacing(np.abs(center)))):.2g} m)",
+                          t.raw("length"))
     _sides(t, kw)
     if t.has("opaque"):
         kw["opaque"] = t.boolean("opaque")
@@ -631,7 +677,7 @@ def _output(data: Any, path: str, mode: str, surfaces: tuple[Surface, ...]) -> O
         raw = t.raw("points")
         if not isinstance(raw, list) or not raw:
             raise t.error("points", "must be a non-empty list of points", raw)
-        pts = np.array([_vector(p, t.dim, path, f"output.points[{i}]")
+        pts = np.array([_vector(p, t.dim, path, f"output.points[{i}]", metres=True)
                         for i, p in enumerate(raw)])
         on = surface.contains(pts)
         if not np.all(on):
@@ -646,6 +692,10 @@ def _output(data: Any, path: str, mode: str, surfaces: tuple[Surface, ...]) -> O
         st = _Table(raw, "output.s", path, mode)
         st.check_keys({"start", "stop", "num"}, "output.s")
         start, stop = st.number("start"), st.number("stop")
+        for key, end in (("start", start), ("stop", stop)):
+            if abs(end) > MAX_LENGTH:
+                raise st.error(key, f"must be within ±{MAX_LENGTH:g} m (beyond that the "
+                                    f"geometry overflows float64 arithmetic)", end)
         num = st.integer("num", minimum=1)
         s = np.linspace(start, stop, num)
         for key, end in (("start", start), ("stop", stop)):
@@ -655,6 +705,11 @@ def _output(data: Any, path: str, mode: str, surfaces: tuple[Surface, ...]) -> O
         field = "output.s"
     elif isinstance(raw, list) and raw:
         s = np.array([_number(v, path, f"output.s[{i}]") for i, v in enumerate(raw)])
+        if np.any(np.abs(s) > MAX_LENGTH):
+            i = int(np.argmax(np.abs(s) > MAX_LENGTH))
+            raise ProblemError(path, f"output.s[{i}]", f"must be within ±{MAX_LENGTH:g} m "
+                                                       f"(beyond that the geometry overflows "
+                                                       f"float64 arithmetic)", raw[i])
         field = "output.s"
     else:
         raise t.error("s", "must be a table {start, stop, num} or a non-empty list of numbers",
