@@ -151,7 +151,7 @@ def test_cli_solve_prints_the_csv_to_stdout_without_csv_option(capsys):
     header, rows = _rows(capsys.readouterr().out)
     assert header == ["surface", "s", "x", "y", "z", "E_direct", "E_indirect", "E_total",
                       "radiosity", "radiance", "err_est"]
-    assert len(rows) == 601 and rows[0][0] == "floor" and rows[-1][1] == "6"
+    assert len(rows) == 601 and rows[0][0] == "floor" and float(rows[-1][1]) == 6.0
 
 
 def test_cli_solve_at_evaluates_only_those_points(tmp_path, capsys):
@@ -260,12 +260,14 @@ def test_cli_problems_missing_folder_is_an_error(tmp_path, capsys):
 def test_cli_bench_calls_the_runner(monkeypatch, capsys):
     calls = []
     bench = types.ModuleType("radiometry.bench")
-    bench.main = lambda quick, out: calls.append((quick, out)) or 0
+    bench.main = lambda quick, out: calls.append((quick, out)) or "# Performance\n"
     monkeypatch.setitem(sys.modules, "radiometry.bench", bench)
     assert main(["bench", "--quick", "--out", "x.md"]) == 0
     assert calls == [(True, "x.md")]
-    assert main(["bench"]) == 0 and calls[-1] == (False, "docs/performance.md")
-    assert "docs/performance.md" in capsys.readouterr().out
+    assert "x.md" in capsys.readouterr().err
+    # Without --out the report goes to stdout and no file is asked for (docs/ stays as it is).
+    assert main(["bench"]) == 0 and calls[-1] == (False, None)
+    assert capsys.readouterr().out == "# Performance\n"
     monkeypatch.setitem(sys.modules, "radiometry.bench", None)
     assert main(["bench"]) == 2
     assert "bench: not available" in capsys.readouterr().err
@@ -285,7 +287,9 @@ def test_cli_progress_is_shown_on_stderr_for_large_outputs(tmp_path, capsys, mon
     assert len((tmp_path / "big.csv").read_text().splitlines()) == 3001
     path.write_text(_edit(BONUS2, ("num = 601", "num = 1999")))
     assert main(["solve", str(path), "--csv", str(tmp_path / "small.csv")]) == 0
-    assert capsys.readouterr().err == ""
+    err = capsys.readouterr().err  # no progress below PROGRESS_FROM, only the summary line
+    assert "\r" not in err and "%" not in err and err.count("\n") == 1
+    assert err.startswith("radiometry: wrote 1999 rows to ") and "err_est/E_total" in err
 
 
 def _console_script():
