@@ -13,6 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "receivers",
+    "UNIT_ROUNDING",
     "UNIT_TOLERANCE",
     "as_vector",
     "dot",
@@ -50,9 +51,15 @@ def _lengths(dims: tuple[int, ...]) -> str:
 
 
 #: Normals must be unit vectors to this relative tolerance: | |n| − 1 | <= UNIT_TOLERANCE. It
-#: accepts normals normalised in float32 (|n| − 1 ~ 6e-8) and rejects a forgotten
-#: normalisation, which would scale the answer by |n| without a word.
+#: accepts normals normalised in float32 (|n| − 1 ~ 6e-8) or printed to 7 digits, and rejects a
+#: forgotten normalisation, which would scale the answer by |n| without a word.
 UNIT_TOLERANCE = 1e-6
+#: A normal whose |n|² is within this of 1 is a float64 unit vector to its rounding (the three
+#: squares and two additions of |n|² round 5 times, by at most 2^-53 each, and the components
+#: of a correctly rounded unit vector carry 2^-53 each, which |n|² doubles) and is used as
+#: given, bit for bit; a normal farther from unit length (but within UNIT_TOLERANCE) is divided
+#: by its length, so that every light sees a direction and answers as for |n| = 1.
+UNIT_ROUNDING = 16 * 2.0**-53
 
 
 def receivers(points: ArrayLike, normals: ArrayLike, dim: int | None = None,
@@ -87,7 +94,9 @@ def receivers(points: ArrayLike, normals: ArrayLike, dim: int | None = None,
     ValueError
         For mismatched shapes, or a finite normal whose length differs from 1 by more than
         :data:`UNIT_TOLERANCE` (zero normals included): the answer is linear in |n|, and a
-        non-unit normal is refused rather than silently scaling it.
+        non-unit normal is refused rather than silently scaling it. Normals within the
+        tolerance but farther than :data:`UNIT_ROUNDING` from unit length (float32 normals,
+        say) are divided by their length; float64 unit vectors are used bit for bit.
     """
     p = np.asarray(points, dtype=np.float64)
     n = np.asarray(normals, dtype=np.float64)
@@ -108,10 +117,12 @@ def receivers(points: ArrayLike, normals: ArrayLike, dim: int | None = None,
                              f"(or one), got {p.shape} and {n.shape}") from None
     p = np.ascontiguousarray(p)
     n = np.ascontiguousarray(n)
-    finite = np.isfinite(p).all(axis=1)
-    finite &= np.isfinite(n).all(axis=1)
     undefined = None
-    if not finite.all():
+    # Whole-array checks first: a row-wise reduction over (N, d) is ten times slower, and is
+    # needed only when some coordinate is not finite.
+    if not (np.isfinite(p).all() and np.isfinite(n).all()):
+        finite = np.isfinite(p).all(axis=1)
+        finite &= np.isfinite(n).all(axis=1)
         undefined = ~finite
         p, n = p.copy(), n.copy()
         good = np.flatnonzero(finite)
@@ -124,12 +135,18 @@ def receivers(points: ArrayLike, normals: ArrayLike, dim: int | None = None,
     # |n|² by components: overflows to inf (and is refused) only for lengths above 1e154,
     # which are not unit normals either.
     length2 = np.einsum("ij,ij->i", n, n)
-    bad = np.abs(length2 - 1.0) > 2.0 * UNIT_TOLERANCE   # | |n|² − 1 | ≈ 2 | |n| − 1 |
+    off = np.abs(length2 - 1.0)
+    bad = off > 2.0 * UNIT_TOLERANCE   # | |n|² − 1 | ≈ 2 | |n| − 1 |
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise ValueError(f"{owner}: normals must be unit vectors (| |n| - 1 | <= "
                          f"{UNIT_TOLERANCE:g}), got |n| = {float(np.sqrt(length2[i])):.17g} "
                          f"at row {i} ({int(bad.sum())} such rows)")
+    rows = np.flatnonzero(off > UNIT_ROUNDING)
+    if rows.size:
+        if undefined is None:
+            n = n.copy()  # never write into the caller's array
+        n[rows] /= np.sqrt(length2[rows])[:, None]
     return p, n, undefined
 
 

@@ -4,9 +4,10 @@ A light is a frozen dataclass with
 
 * ``irradiance(points, normals)``: irradiance [W m^-2] on Lambertian receivers at ``points``
   (N, d) [m] with unit ``normals`` (N, d), shape (N,) for a scalar light or (N, 3) for an RGB one.
-  Every light coerces its receivers with :func:`radiometry.vectors.receivers`: normals must be
-  unit to 1e-6 (``ValueError`` otherwise, never a silent scaling), and a receiver with a NaN or
-  infinite coordinate gets NaN ("undefined in, NaN out");
+  Every light's ``irradiance`` is decorated with :func:`receiver_rule`, which coerces its
+  receivers with :func:`radiometry.vectors.receivers`: normals must be unit to 1e-6
+  (``ValueError`` otherwise, never a silent scaling), and a receiver with a NaN or infinite
+  coordinate gets NaN ("undefined in, NaN out");
 * ``power()``: total radiant flux [W] (for 2D lights, infinite along z: flux per unit length
   [W m^-1]), a float or an RGB array of shape (3,);
 * ``is_delta``: True when the light has no extent (point, spot, directional);
@@ -19,10 +20,14 @@ light is scalar and ``irradiance`` returns shape (N,).
 
 from __future__ import annotations
 
-from typing import ClassVar, Literal, Protocol, runtime_checkable
+import functools
+from collections.abc import Callable
+from typing import Any, ClassVar, Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from radiometry.vectors import receivers
 
 __all__ = [
     "Light",
@@ -30,6 +35,7 @@ __all__ = [
     "SIDES",
     "spectrum",
     "apply_spectrum",
+    "receiver_rule",
     "check_sides",
     "positive",
     "non_negative",
@@ -84,17 +90,43 @@ def _scalar_or_rgb(value: ArrayLike, owner: str, field: str) -> NDArray[np.float
     return v
 
 
-def apply_spectrum(e: NDArray[np.float64], s: NDArray[np.float64],
-                   undefined: NDArray[np.bool_] | None = None) -> NDArray[np.float64]:
-    """Scale a unit-strength irradiance (N,) by a spectrum of shape () → (N,) or (3,) → (N, 3).
+def apply_spectrum(e: NDArray[np.float64], s: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Scale a unit-strength irradiance (N,) by a spectrum of shape () → (N,) or (3,) → (N, 3)."""
+    return e * s if s.ndim == 0 else e[:, None] * s[None, :]
 
-    ``undefined`` (bool (N,), from :func:`radiometry.vectors.receivers`) marks receivers with a
-    non-finite coordinate: their rows become NaN in every channel ("undefined in, NaN out").
+
+Irradiance = Callable[[Any, ArrayLike, ArrayLike], NDArray[np.float64]]
+
+
+def receiver_rule(dim: int, owner: str) -> Callable[[Irradiance], Irradiance]:
+    """Decorate a light's ``irradiance(self, p, n)`` with the receiver rule of every light.
+
+    The decorated method is called as ``irradiance(points, normals)`` with any array-like
+    receivers; it receives them from :func:`radiometry.vectors.receivers` as C-contiguous
+    float64 arrays (N, dim) with unit normals and finite placeholders in the rows that have a
+    non-finite coordinate, and those rows of its answer become NaN in every channel ("undefined
+    in, NaN out"). A non-unit normal is refused there with a ValueError naming ``owner``.
+
+    Parameters
+    ----------
+    dim : int
+        Dimension of the receivers (3, or 2 for the 2D mode).
+    owner : str
+        Named in the error messages, e.g. ``"PointLight.irradiance"``.
     """
-    out = e * s if s.ndim == 0 else e[:, None] * s[None, :]
-    if undefined is not None:
-        out[undefined] = np.nan
-    return out
+    def decorate(method: Irradiance) -> Irradiance:
+        @functools.wraps(method)
+        def irradiance(self: Any, points: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
+            p, n, undefined = receivers(points, normals, dim=dim, owner=owner)
+            out = method(self, p, n)
+            if undefined is not None:
+                out[undefined] = np.nan
+            return out
+
+        del irradiance.__wrapped__  # help() shows (points, normals), the public signature
+        return irradiance
+
+    return decorate
 
 
 def check_sides(sides: str, owner: str) -> str:

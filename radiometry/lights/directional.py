@@ -36,9 +36,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from radiometry.exact import dot_difference
 from radiometry.lights import _compiled, _compiled_delta
-from radiometry.lights.base import apply_spectrum, spectrum
+from radiometry.lights.base import apply_spectrum, receiver_rule, spectrum
 from radiometry.lights.point import CHUNK, GRAZING, row_sum, run_in_blocks
-from radiometry.vectors import as_vector, receivers
+from radiometry.vectors import as_vector
 
 __all__ = ["DirectionalLight"]
 
@@ -110,13 +110,13 @@ class DirectionalLight:
         """Radiant flux [W]: infinite (``np.inf``); a parallel beam has no bounded cross-section."""
         return float(np.inf)
 
-    def irradiance(self, points: ArrayLike, normals: ArrayLike) -> FloatArray:
+    @receiver_rule(3, "DirectionalLight.irradiance")
+    def irradiance(self, p: FloatArray, n: FloatArray) -> FloatArray:
         """Irradiance [W m^-2] at points (N, 3) [m] with unit normals (N, 3); (N,) or (N, 3).
 
         Independent of position; exactly 0 on faces turned away from the beam (d·n >= 0).
         """
-        p, n, undefined = receivers(points, normals, dim=3, owner="DirectionalLight.irradiance")
-        return apply_spectrum(self._unit_irradiance(n), self._spectrum, undefined)
+        return apply_spectrum(self._unit_irradiance(n), self._spectrum)
 
     def _unit_irradiance(self, n: FloatArray) -> FloatArray:
         """max(−d·n, 0) for E⊥ = 1, shape (N,)."""

@@ -92,9 +92,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from radiometry.exact import cross_difference
 from radiometry.lights import _compiled, _compiled_line
-from radiometry.lights.base import apply_spectrum, check_sides, positive, spectrum
+from radiometry.lights.base import apply_spectrum, check_sides, positive, receiver_rule, spectrum
 from radiometry.lights.point import map_blocks
-from radiometry.vectors import as_vector, receivers
+from radiometry.vectors import as_vector
 
 __all__ = ["LineLight", "PROFILES"]
 
@@ -288,7 +288,8 @@ class LineLight:
         p = _unit_power(self) * self._spectrum
         return float(p) if p.ndim == 0 else p
 
-    def irradiance(self, points: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
+    @receiver_rule(3, "LineLight.irradiance")
+    def irradiance(self, p: FloatArray, n: FloatArray) -> NDArray[np.float64]:
         """Irradiance [W m^-2] at points (N, 3) [m] on faces with unit normals (N, 3).
 
         Returns shape (N,) for a scalar light and (N, 3) for an RGB one; exactly 0 where the
@@ -296,17 +297,16 @@ class LineLight:
         the tube's axis beyond its ends); +inf on the segment itself for the isotropic and
         cylinder profiles where it rises above the receiver's horizon.
         """
-        p, n, undefined = receivers(points, normals, dim=3, owner="LineLight.irradiance")
         if _compiled.enabled(p.shape[0]):
             # The same formulas, compiled, one receiver at a time (the ``fast`` extra).
             out = _compiled_line.line_irradiance(
                 p, n, self.start, self.end, self._frame, self.profile, self.sides, self._scale,
                 _CANCEL_RATIO, _SERIES_DELTA, _TINY, np.array(_G))
-            return apply_spectrum(out, self._spectrum, undefined)
+            return apply_spectrum(out, self._spectrum)
         # Blocks of receivers small enough for the ~40 temporaries to stay in cache: twice as
         # fast as one pass over 10^6 points (each block is still fully vectorised).
         out = map_blocks(self._unit_irradiance, p, n, _BLOCK)
-        return apply_spectrum(out, self._spectrum, undefined)
+        return apply_spectrum(out, self._spectrum)
 
     def _unit_irradiance(self, p: NDArray[np.float64], n: NDArray[np.float64]
                          ) -> NDArray[np.float64]:

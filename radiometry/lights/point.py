@@ -47,8 +47,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from radiometry.exact import dot_difference
 from radiometry.lights import _compiled, _compiled_delta
-from radiometry.lights.base import apply_spectrum, spectrum
-from radiometry.vectors import as_vector, receivers
+from radiometry.lights.base import apply_spectrum, receiver_rule, spectrum
+from radiometry.vectors import as_vector
 
 __all__ = ["PointLight"]
 
@@ -305,16 +305,16 @@ class PointLight:
         p = 4.0 * np.pi * self._spectrum
         return float(p) if p.ndim == 0 else p
 
-    def irradiance(self, points: ArrayLike, normals: ArrayLike) -> FloatArray:
+    @receiver_rule(3, "PointLight.irradiance")
+    def irradiance(self, p: FloatArray, n: FloatArray) -> FloatArray:
         """Irradiance [W m^-2] at points (N, 3) [m] with unit normals (N, 3); (N,) or (N, 3).
 
         Exactly 0 for receivers facing away from the light (n·l <= 0); NaN at its position
         and for receivers with a non-finite coordinate.
         """
-        p, n, undefined = receivers(points, normals, dim=3, owner="PointLight.irradiance")
         if _compiled.enabled(p.shape[0]):
             # The same formulas in the same order, compiled (the ``fast`` extra).
             e = _compiled_delta.point_irradiance(p, n, self.position, GRAZING, self.attenuation)
         else:
             e = delta_irradiance(self.position, p, n, self.attenuation)
-        return apply_spectrum(e, self._spectrum, undefined)
+        return apply_spectrum(e, self._spectrum)

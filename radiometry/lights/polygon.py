@@ -100,9 +100,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from radiometry.lights import _compiled
-from radiometry.lights.base import apply_spectrum, check_sides, spectrum
+from radiometry.lights.base import apply_spectrum, check_sides, receiver_rule, spectrum
 from radiometry.lights.point import map_blocks, run_in_blocks
-from radiometry.vectors import as_vector, receivers
+from radiometry.vectors import as_vector
 
 __all__ = ["PolygonLight", "RectLight", "PLANARITY_RTOL", "FAR_FIELD_RATIO"]
 
@@ -335,14 +335,13 @@ class PolygonLight:
         p = np.pi * self._area * faces * self._spectrum
         return float(p) if p.ndim == 0 else p
 
-    def irradiance(self, points: ArrayLike, normals: ArrayLike) -> FloatArray:
+    @receiver_rule(3, "PolygonLight.irradiance")
+    def irradiance(self, p: FloatArray, n: FloatArray) -> FloatArray:
         """Irradiance [W m^-2] at points (N, 3) [m] with unit normals (N, 3); (N,) or (N, 3).
 
         Exactly 0 behind the receiver, in the polygon's plane and on its non-emitting side.
         """
-        p, n, undefined = receivers(points, normals, dim=3, owner="PolygonLight.irradiance")
-        e = self._loop.unit_irradiance(p, n, self.sides)
-        return apply_spectrum(e, self._spectrum, undefined)
+        return apply_spectrum(self._loop.unit_irradiance(p, n, self.sides), self._spectrum)
 
 
 def plane_frame(normal: FloatArray) -> FloatArray:
@@ -983,9 +982,10 @@ class RectLight:
         """Flux [W]: π Le A per emitting face."""
         return self._polygon.power()
 
-    def irradiance(self, points: ArrayLike, normals: ArrayLike) -> FloatArray:
+    @receiver_rule(3, "RectLight.irradiance")
+    def irradiance(self, p: FloatArray, n: FloatArray) -> FloatArray:
         """Irradiance [W m^-2] at points (N, 3) [m] with unit normals (N, 3); (N,) or (N, 3)."""
-        return self._polygon.irradiance(points, normals)
+        return self._polygon.irradiance(p, n)
 
 
 def _rect_vertices(c: FloatArray, e1: FloatArray, e2: FloatArray) -> FloatArray:

@@ -68,9 +68,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from radiometry.exact import cross_norm2_difference, dot_difference
 from radiometry.lights import _compiled, _compiled_delta
-from radiometry.lights.base import apply_spectrum, spectrum
+from radiometry.lights.base import apply_spectrum, receiver_rule, spectrum
 from radiometry.lights.point import GRAZING, delta_irradiance, parse_attenuation, row_sum
-from radiometry.vectors import as_vector, receivers
+from radiometry.vectors import as_vector
 
 __all__ = ["SpotLight"]
 
@@ -280,14 +280,14 @@ class SpotLight:
         self._cone(d, r, self.position - d, weight)
         return apply_spectrum(weight, self._spectrum)
 
-    def irradiance(self, points: ArrayLike, normals: ArrayLike) -> FloatArray:
+    @receiver_rule(3, "SpotLight.irradiance")
+    def irradiance(self, p: FloatArray, n: FloatArray) -> FloatArray:
         """Irradiance [W m^-2] at points (N, 3) [m] with unit normals (N, 3); (N,) or (N, 3).
 
         Exactly 0 outside the cone and on faces turned away from the light; NaN at its
         position (no direction towards the light) and for receivers with a non-finite
         coordinate.
         """
-        p, n, undefined = receivers(points, normals, dim=3, owner="SpotLight.irradiance")
         if _compiled.enabled(p.shape[0]):
             # The same formulas in the same order, compiled (the ``fast`` extra).
             cone = self.cutoff_deg != 180.0      # cut-off 180°: no cone, a point light
@@ -298,7 +298,7 @@ class SpotLight:
                 self._w_cutoff, self._w_inner, self._band, self.exponent)
         else:
             e = delta_irradiance(self.position, p, n, self.attenuation, cone=self._cone)
-        return apply_spectrum(e, self._spectrum, undefined)
+        return apply_spectrum(e, self._spectrum)
 
     def _cone(self, d: FloatArray, r: FloatArray, p: FloatArray, c: FloatArray) -> None:
         """Multiply c (k,) in place by I(θ)/I for receivers p with d = position − p, r = |d|."""

@@ -36,11 +36,13 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from radiometry.lights.base import apply_spectrum, check_sides, positive, spectrum
+from radiometry.lights.base import apply_spectrum, check_sides, positive, receiver_rule, spectrum
 from radiometry.lights.point import map_blocks
-from radiometry.vectors import as_vector, norm, receivers
+from radiometry.vectors import as_vector, norm
 
 __all__ = ["StripLight"]
+
+FloatArray = NDArray[np.float64]
 
 #: Receivers per block of evaluation: large enough that the per-call overhead, paid with the
 #: interpreter lock held, stays small beside the work when two threads share the blocks (65536
@@ -138,15 +140,15 @@ class StripLight:
         p = np.pi * self.length * faces * self._spectrum
         return float(p) if p.ndim == 0 else p
 
-    def irradiance(self, points: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
+    @receiver_rule(2, "StripLight.irradiance")
+    def irradiance(self, p: FloatArray, n: FloatArray) -> NDArray[np.float64]:
         """Irradiance [W m^-2] at points (N, 2) [m] with unit normals (N, 2); (N,) or (N, 3).
 
         Exactly 0 behind the receiver, on the strip's own line, and on its non-emitting side.
         """
-        p, n, undefined = receivers(points, normals, dim=2, owner="StripLight.irradiance")
         # Blocks that stay in cache: the formula makes ~30 temporaries per point.
         out = map_blocks(self._unit_irradiance, p, n, _BLOCK)
-        return apply_spectrum(out, self._spectrum, undefined)
+        return apply_spectrum(out, self._spectrum)
 
     def _unit_irradiance(self, p: NDArray[np.float64], n: NDArray[np.float64]
                          ) -> NDArray[np.float64]:
