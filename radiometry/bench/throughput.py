@@ -357,7 +357,29 @@ def run(quick: bool = False) -> str:
         rows.append(f"| {label} | {rate_wall:.3g} | {rate:.3g} | {target:.3g} | "
                     f"{'yes' if rate_wall >= target else 'NO'} | {floor / rate_wall:.1f} | {acc} | "
                     f"{stress} |")
+    rows += ["", _receiver_rule_cost(count, repeats)]
     return "\n".join(rows) + "\n"
+
+
+def _receiver_rule_cost(count: int, repeats: int) -> str:
+    """One paragraph: the time of the receiver rule (radiometry.vectors.receivers: layout,
+    non-finite rows, the unit-normal check and the normalisation of normals within 1e-6 of unit
+    length) on ``count`` receivers, beside a point light's whole evaluation of them."""
+    from radiometry.lights.point import PointLight
+    from radiometry.vectors import receivers
+
+    p, n = _receivers(count, 3, seed=2)
+    n32 = n.astype(np.float32)  # |n| − 1 ~ 1e-8: every row is divided by its length
+    check = _median_time(lambda: receivers(p, n), repeats)[0]
+    norm32 = _median_time(lambda: receivers(p, n32), repeats)[0]
+    light = PointLight((0.0, 0.0, 1.0), 1.0)
+    with _compiled_path(False):
+        whole = _median_time(lambda: light.irradiance(p, n), repeats)[0]
+    return (f"Receiver rule (`vectors.receivers`, run by every light): {1e3 * check:.1f} ms for "
+            f"{count:,} float64 receivers with unit normals (layout, NaN rows, |n| check), "
+            f"{1e3 * norm32:.1f} ms when every normal is float32 and is divided by its length; "
+            f"a point light's whole evaluation of the float64 set on the numpy path takes "
+            f"{1e3 * whole:.1f} ms, the check included ({100 * check / whole:.0f} %).")
 
 
 #: Light kinds with a compiled path (the ``fast`` extra).
