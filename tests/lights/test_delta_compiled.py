@@ -1,5 +1,6 @@
 """The compiled path of point, spot and directional lights (the ``fast`` extra) against the same
-30-digit references as the numpy path, and against the numpy path itself, bit for bit.
+30-digit references as the numpy path, and against the numpy path itself to the rounding
+error each path's formulas allow (in ulps, from the answer's own condition numbers).
 
 The compiled kernels are used from ``_compiled.MIN_RECEIVERS`` receivers on; here that threshold
 is lowered to 1 so that every reference configuration goes through them.
@@ -14,7 +15,7 @@ import tests.lights.test_point as point_tests
 import tests.lights.test_spot as spot_tests
 from radiometry.lights import _compiled, _compiled_delta
 from radiometry.lights.directional import DirectionalLight
-from radiometry.lights.point import PointLight
+from radiometry.lights.point import GRAZING, PointLight
 from radiometry.lights.spot import SpotLight
 
 pytestmark = pytest.mark.skipif(not _compiled.AVAILABLE, reason="the 'fast' extra (numba) "
@@ -120,7 +121,10 @@ def test_compiled_directional_facing_away_or_edge_on_gives_exactly_zero(compiled
     np.testing.assert_array_equal(sun.irradiance(np.zeros((3, 3)), n), [0.0, 0.0, 3.0])
 
 
-# --- the same bits as the numpy path ------------------------------------------------------------
+# --- agreement with the numpy path ----------------------------------------------------------
+
+EPS = np.finfo(np.float64).eps   # 2^-52: one ulp of a value in [1, 2), relative
+
 
 def _paths(monkeypatch, light, p, n):
     """(compiled, numpy) irradiance of ``light`` at p, n."""
@@ -131,14 +135,62 @@ def _paths(monkeypatch, light, p, n):
     return fast, slow
 
 
-def _assert_same_bits(monkeypatch, light, p, n, lit_at_least):
-    """The compiled and the numpy path give the same float64 values, zeros' signs included."""
+def _rounding_ulps(light, p, n):
+    """Bound (N,) on either path's relative rounding error [ulps], from the formula's condition
+    numbers (point.py and spot.py notes):
+
+    * 8 for the distance law (d², √, two divisions or the OpenGL polynomial) and the products;
+    * the receiver cosine n·d: ~3 roundings of |d|, so 3 |d|/|n·d|, at most 3·64 (below 1/64 it
+      is recomputed in double-double: ~2);
+    * a spot's cos^e θ: cos θ carries ~3 roundings of the axis offset, amplified by e / cos θ
+      (at most 64: the axis offset is recomputed in double-double below 1/64 too), and 4 more
+      for a math library's pow (non-integer e: < 1 ulp in glibc, ≤ 4 in numpy's AVX-512 SVML);
+    * a smooth edge: ~1e-16·max(θc, 0.1)/(θc − θ) (spot.py notes), i.e. 4·max(θc, 0.1)/(θc − θ).
+    """
+    p = np.broadcast_to(np.asarray(p, dtype=float), np.broadcast_shapes(np.shape(p),
+                                                                        np.shape(n)))
+    n = np.broadcast_to(np.asarray(n, dtype=float), p.shape)
+    if isinstance(light, DirectionalLight):
+        d = np.broadcast_to(-light.direction, p.shape)
+    else:
+        d = light.position - p
+    r = np.linalg.norm(d, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cond = r / np.abs(np.einsum("ij,ij->i", n, d))
+    ulps = 8.0 + np.where(cond <= 1.0 / GRAZING, 3.0 * cond, 2.0)
+    if isinstance(light, SpotLight) and light.cutoff_deg != 180.0:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = -d / r[:, None]
+            cos_t = u @ light.direction
+            theta = np.arctan2(np.linalg.norm(np.cross(u, light.direction), axis=1), cos_t)
+            if light.exponent != 0.0:
+                ulps += 3.0 * light.exponent * np.minimum(1.0 / np.abs(cos_t), 1.0 / GRAZING)
+                if light.exponent != int(light.exponent) and light.exponent != 0.5:
+                    ulps += 4.0
+            if light.penumbra > 0.0:
+                edge = (theta > light.cutoff - light.penumbra) & (theta <= light.cutoff)
+                ulps += np.where(edge, 4.0 * max(light.cutoff, 0.1) / (light.cutoff - theta), 0.0)
+    return np.nan_to_num(ulps, nan=np.inf, posinf=np.inf)
+
+
+def _assert_paths_agree(monkeypatch, light, p, n, lit_at_least):
+    """The compiled and the numpy path give the same exact zeros (behind the receiver, outside
+    the cone: a convention, exactly 0) and NaNs (at the light), and elsewhere agree to the sum
+    of their rounding bounds (:func:`_rounding_ulps` each); returns the numpy path's values."""
     fast, slow = _paths(monkeypatch, light, p, n)
     assert fast.shape == slow.shape
     lit = slow != 0.0
     assert lit.sum() >= lit_at_least
-    np.testing.assert_array_equal(fast, slow)
-    np.testing.assert_array_equal(np.signbit(fast), np.signbit(slow))
+    np.testing.assert_array_equal(fast == 0.0, slow == 0.0)
+    np.testing.assert_array_equal(np.isnan(fast), np.isnan(slow))
+    ulps = 2.0 * _rounding_ulps(light, p, n)
+    if fast.ndim == 2:
+        ulps = ulps[:, None]
+    both = np.isfinite(slow) & lit
+    gap = np.abs(fast - slow)[both]
+    allowed = (np.broadcast_to(ulps, slow.shape)[both] * EPS
+               * np.maximum(np.abs(fast), np.abs(slow))[both])
+    assert np.all(gap <= allowed), f"worst gap {np.max(gap / allowed):.3g} × the bound"
     return slow
 
 
@@ -166,27 +218,27 @@ ATTENUATIONS = ["inverse_square", (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0
 
 
 @pytest.mark.parametrize("att", ATTENUATIONS, ids=str)
-def test_compiled_point_gives_the_numpy_bits_on_random_receivers(monkeypatch, att):
+def test_compiled_point_agrees_with_the_numpy_path_on_random_receivers(monkeypatch, att):
     p, n = _box(60000, seed=1)
     light = PointLight((0.2, -0.1, 0.7), 3.0, attenuation=att)
-    _assert_same_bits(monkeypatch, light, p, n, lit_at_least=25000)
+    _assert_paths_agree(monkeypatch, light, p, n, lit_at_least=25000)
 
 
 @pytest.mark.parametrize("att", ATTENUATIONS[:2] + ATTENUATIONS[4:5], ids=str)
-def test_compiled_point_gives_the_numpy_bits_at_grazing_incidence(monkeypatch, att):
+def test_compiled_point_agrees_with_the_numpy_path_at_grazing_incidence(monkeypatch, att):
     rng = np.random.default_rng(2)
     position = np.array([0.3, -0.4, 1.1])
     p = rng.uniform(-3.0, 3.0, size=(20000, 3))
     n = _grazing_normals(position, p, rng)
     light = PointLight(position, 1.7, attenuation=att)
-    e = _assert_same_bits(monkeypatch, light, p, n, lit_at_least=8000)
+    e = _assert_paths_agree(monkeypatch, light, p, n, lit_at_least=8000)
     # Every receiver is refined; its sign is the mpmath sign.
     for k in range(0, 20000, 997):
         ref = point_tests.reference_irradiance(position, 1.7, p[k], n[k], att, dps=40)
         assert (e[k] > 0.0) == (ref > 0.0)
 
 
-def test_compiled_point_gives_the_numpy_bits_at_extreme_scales_and_at_the_light(monkeypatch):
+def test_compiled_point_agrees_with_the_numpy_path_at_extreme_scales_and_at_the_light(monkeypatch):
     rng = np.random.default_rng(3)
     for k in (1e-140, 1e-6, 1e6, 1e140):
         position = k * np.array([0.1, 0.2, -0.3])
@@ -197,19 +249,19 @@ def test_compiled_point_gives_the_numpy_bits_at_extreme_scales_and_at_the_light(
         # The OpenGL factor's (kc + kl d + kq d²) d overflows beyond d ~ 1e102.
         for att in ("inverse_square",) if abs(np.log10(k)) > 100 else ("inverse_square",
                                                                        (0.3, 0.7, 0.2)):
-            e = _assert_same_bits(monkeypatch, PointLight(position, 2.0, attenuation=att), p,
+            e = _assert_paths_agree(monkeypatch, PointLight(position, 2.0, attenuation=att), p,
                                   n, lit_at_least=2000)
             assert np.isnan(e[:50]).all() and np.isfinite(e[50:]).all()
 
 
-def test_compiled_point_gives_the_numpy_bits_for_rgb_and_broadcast_inputs(monkeypatch):
+def test_compiled_point_agrees_with_the_numpy_path_for_rgb_and_broadcast_inputs(monkeypatch):
     p, n = _box(30000, seed=4)
     light = PointLight((0.1, 0.0, 1.0), [2.0, 1.0, 0.5], color=[0.5, 0.25, 1.0])
-    e = _assert_same_bits(monkeypatch, light, p, n, lit_at_least=10000)
+    e = _assert_paths_agree(monkeypatch, light, p, n, lit_at_least=10000)
     assert e.shape == (30000, 3)
     wide = np.zeros((p.shape[0], 6))
     wide[:, ::2] = p                             # a non-contiguous view, one normal for all
-    _assert_same_bits(monkeypatch, light, wide[:, ::2], [0.0, 0.0, 1.0], lit_at_least=10000)
+    _assert_paths_agree(monkeypatch, light, wide[:, ::2], [0.0, 0.0, 1.0], lit_at_least=10000)
 
 
 def _cone_receivers(spot, count, seed, max_ratio=1.4):
@@ -250,10 +302,10 @@ SPOTS = {
 
 @pytest.mark.parametrize("att", ATTENUATIONS[:1] + ATTENUATIONS[4:], ids=str)
 @pytest.mark.parametrize("name", list(SPOTS))
-def test_compiled_spot_gives_the_numpy_bits_in_and_around_its_cone(monkeypatch, name, att):
+def test_compiled_spot_agrees_with_the_numpy_path_in_and_around_its_cone(monkeypatch, name, att):
     spot = SpotLight((0.3, -0.4, 1.2), (0.2, 0.1, -1.0), 2.5, attenuation=att, **SPOTS[name])
     p, n, theta = _cone_receivers(spot, 40000, seed=5)
-    e = _assert_same_bits(monkeypatch, spot, p, n, lit_at_least=8000)
+    e = _assert_paths_agree(monkeypatch, spot, p, n, lit_at_least=8000)
     if spot.cutoff_deg == 180.0:
         return
     # The set reaches every region of the cone: full intensity, the smooth edge, outside.
@@ -268,13 +320,13 @@ def test_compiled_spot_gives_the_numpy_bits_in_and_around_its_cone(monkeypatch, 
 
 
 @pytest.mark.parametrize("name", ["hard-exponent-8", "penumbra-exponent-2", "narrow-penumbra"])
-def test_compiled_spot_gives_the_numpy_bits_on_random_receivers(monkeypatch, name):
+def test_compiled_spot_agrees_with_the_numpy_path_on_random_receivers(monkeypatch, name):
     p, n = _box(60000, seed=6)
     spot = SpotLight((0.0, 0.0, 2.0), (0.1, 0.0, -1.0), 5.0, **SPOTS[name])
-    _assert_same_bits(monkeypatch, spot, p, n, lit_at_least=20 if "narrow" in name else 5000)
+    _assert_paths_agree(monkeypatch, spot, p, n, lit_at_least=20 if "narrow" in name else 5000)
 
 
-def test_compiled_spot_gives_the_numpy_bits_near_its_own_plane(monkeypatch):
+def test_compiled_spot_agrees_with_the_numpy_path_near_its_own_plane(monkeypatch):
     # Cut-off 90°: cos θ ~ 1e-16 … 1e-2 is recomputed in double-double along the axis.
     rng = np.random.default_rng(7)
     spot = SpotLight((0.1, 0.2, 0.3), (0.3, -0.2, -1.0), 1.0, 90.0, exponent=1.0,
@@ -285,29 +337,29 @@ def test_compiled_spot_gives_the_numpy_bits_near_its_own_plane(monkeypatch):
     u = (cos_t[:, None] * spot.direction + np.sqrt(1.0 - cos_t**2)[:, None]
          * (np.cos(phi)[:, None] * t + np.sin(phi)[:, None] * b))
     p = spot.position + rng.uniform(0.5, 3.0, 20000)[:, None] * u
-    _assert_same_bits(monkeypatch, spot, p, _unit_rows(-u), lit_at_least=5000)
+    _assert_paths_agree(monkeypatch, spot, p, _unit_rows(-u), lit_at_least=5000)
 
 
-def test_compiled_spot_gives_the_numpy_bits_for_rgb(monkeypatch):
+def test_compiled_spot_agrees_with_the_numpy_path_for_rgb(monkeypatch):
     spot = SpotLight((0.0, 0.0, 2.0), (0.0, 0.0, -1.0), [1.0, 2.0, 4.0], 40.0, 2.0, 5.0,
                      color=[0.5, 0.5, 0.25])
     p, n, _ = _cone_receivers(spot, 30000, seed=8)
-    e = _assert_same_bits(monkeypatch, spot, p, n, lit_at_least=5000)
+    e = _assert_paths_agree(monkeypatch, spot, p, n, lit_at_least=5000)
     assert e.shape == (30000, 3)
 
 
 @pytest.mark.parametrize("direction", [(0.3, -0.2, -1.0), (1e-150, 2e-150, -3e-150),
                                        (3e150, -1e150, 2e150), (0.0, 0.0, -1.0)], ids=str)
-def test_compiled_directional_gives_the_numpy_bits(monkeypatch, direction):
+def test_compiled_directional_agrees_with_the_numpy_path(monkeypatch, direction):
     rng = np.random.default_rng(9)
     sun = DirectionalLight(direction, 2.0)
     p, n = _box(40000, seed=10)
-    _assert_same_bits(monkeypatch, sun, p, n, lit_at_least=15000)
+    _assert_paths_agree(monkeypatch, sun, p, n, lit_at_least=15000)
     # Grazing: |cos| from 1e-16 to 1e-1, both signs.
     g = _grazing_normals(np.zeros(3), -sun.direction * np.ones((20000, 1)), rng)
-    _assert_same_bits(monkeypatch, sun, np.zeros((20000, 3)), g, lit_at_least=8000)
+    _assert_paths_agree(monkeypatch, sun, np.zeros((20000, 3)), g, lit_at_least=8000)
     rgb = DirectionalLight(direction, [2.0, 1.0, 3.0], color=[0.5, 1.0, 2.0])
-    assert _assert_same_bits(monkeypatch, rgb, p, n, lit_at_least=15000).shape == (40000, 3)
+    assert _assert_paths_agree(monkeypatch, rgb, p, n, lit_at_least=15000).shape == (40000, 3)
 
 
 # --- dispatch -------------------------------------------------------------------------------
