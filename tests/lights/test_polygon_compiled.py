@@ -69,9 +69,47 @@ def test_compiled_contour_agrees_with_the_numpy_path(monkeypatch, name):
     p = rng.uniform(-2.5, 2.5, size=(30000, 3))
     n = rng.normal(size=p.shape)
     n /= np.linalg.norm(n, axis=1)[:, None]
-    # Both sums amplify their terms' rounding by at most the limits before the numpy path
-    # takes over, so they agree to a few hundred ulps of the larger terms.
-    _assert_paths_agree(monkeypatch, light, p, n, lit_at_least=3000)
+    _assert_contour_paths_agree(monkeypatch, light, p, n, lit_at_least=3000)
+
+
+EPS = np.finfo(np.float64).eps   # 2^-52: one ulp of a value in [1, 2), relative
+#: Rounding of one edge term, in ulps of its magnitude: a math library's atan2 (< 1 ulp in
+#: glibc, <= 4 in numpy's AVX-512 SVML) and ~4 for its products, square root and quotient.
+TERM_ULPS = 8.0
+
+
+def _contour_amplification(light, p, n):
+    """The compiled contour sum's amplification of its terms' rounding, Σ|terms| / |Σ terms|
+    (each term counted by its parts' magnitudes), per receiver; 0 where nothing emits."""
+    loop = light._polygon._loop if isinstance(light, RectLight) else light._loop
+    in_plane = ((loop.off_plane, polygon_module.PLANE_ULPS) if hasattr(loop, "off_plane")
+                else ())
+    _, amp, _ = _compiled.polygon_contour(p, n, loop.vx, loop.vy, loop.frame, loop.centroid,
+                                          light.sides, loop.convex,
+                                          (polygon_module.FAR_FIELD_RATIO * loop.radius) ** 2,
+                                          *in_plane)
+    return amp
+
+
+def _assert_contour_paths_agree(monkeypatch, light, p, n, lit_at_least):
+    """Exactly 0 on both paths where nothing emits towards the receiver (a convention), and
+    elsewhere |fast − slow| <= 2 · TERM_ULPS · amplification ulps of the value: each path's sum
+    is within TERM_ULPS ulps of its terms' magnitudes, which the sum amplifies by ``amp``
+    relative to its value (receivers redone by the numpy code keep the smaller of the two)."""
+    monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 1)
+    fast = light.irradiance(p, n)
+    monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 10**18)
+    slow = light.irradiance(p, n)
+    amp = _contour_amplification(light, p, n)
+    dark = amp == 0.0
+    np.testing.assert_array_equal(fast[dark], 0.0)
+    np.testing.assert_array_equal(slow[dark], 0.0)
+    assert (slow > 0.0).sum() > lit_at_least
+    rows = ~dark & np.isfinite(amp)       # amp = inf: a sum of exactly 0, redone on both paths
+    assert rows.sum() > 0.99 * (~dark).sum()
+    gap = np.abs(fast - slow)[rows]
+    allowed = 2.0 * TERM_ULPS * EPS * amp[rows] * np.maximum(fast, slow)[rows]
+    assert np.all(gap <= allowed), f"worst gap {np.max(gap / np.maximum(allowed, 1e-300)):.3g}"
 
 
 def _assert_paths_agree(monkeypatch, light, p, n, lit_at_least):
