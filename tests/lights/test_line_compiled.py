@@ -169,9 +169,26 @@ def _both_paths(monkeypatch, light: LineLight, p, n) -> tuple[np.ndarray, np.nda
     return fast, slow
 
 
-def _assert_agree(fast: np.ndarray, slow: np.ndarray, bitwise: bool) -> float:
-    """The same zeros and infinities, no NaN, 1e-13 relative elsewhere (or bitwise equality);
-    returns the largest relative difference."""
+EPS = np.finfo(np.float64).eps   # 2^-52: one ulp of a value in [1, 2), relative
+#: A math library's atan2 (the angle δ of the k = 4 weights): < 1 ulp in glibc, <= 4 in numpy's
+#: AVX-512 SVML.
+ATAN2_ULPS = 4.0
+#: Relative sensitivity of the k = 4 weights to δ's relative rounding (line.py notes): q³ = (δ/D)³
+#: gives 3, G = (δ − sin δ)/δ³ (direct form from δ = 1/2 on) 1/(1 − sin(½)/½) = 24.3, and
+#: q³F2 = q λ² h − G q³ cancels by at most 1.5: 1.5 · (3 + 24.3) < 41.
+DELTA_SENSITIVITY = 41.0
+#: Either path's relative rounding [ulps]. The isotropic line (k = 3) calls no library function:
+#: both paths run the same correctly rounded operations in the same order, so they differ only
+#: if a compiler regroups the last combination, E = I'ℓ(c1 U1 + c2 U2)/ℓ (~8 roundings). The
+#: tube and the strip add δ's rounding, amplified by the weights' sensitivity.
+PATH_ULPS = {"isotropic": 8.0, "lambertian": 8.0 + ATAN2_ULPS * DELTA_SENSITIVITY,
+             "cylinder": 8.0 + ATAN2_ULPS * DELTA_SENSITIVITY}
+
+
+def _assert_agree(fast: np.ndarray, slow: np.ndarray, profile: str) -> float:
+    """The same exact zeros (seen edge on, behind, below the horizon: a convention) and
+    infinities (on the segment), no NaN, and elsewhere within the sum of both paths' rounding
+    (2 · PATH_ULPS[profile] ulps); returns the largest relative difference."""
     assert fast.shape == slow.shape
     assert not np.isnan(fast).any() and not np.isnan(slow).any()
     np.testing.assert_array_equal(fast == 0.0, slow == 0.0)
@@ -179,9 +196,7 @@ def _assert_agree(fast: np.ndarray, slow: np.ndarray, bitwise: bool) -> float:
     finite = np.isfinite(slow) & (slow != 0.0)
     rel = np.abs(fast[finite] - slow[finite]) / np.abs(slow[finite])
     worst = float(rel.max(initial=0.0))
-    assert worst <= 1e-13
-    if bitwise:  # the same bits, signed zeros included
-        np.testing.assert_array_equal(fast.view(np.int64), slow.view(np.int64))
+    assert worst <= 2.0 * PATH_ULPS[profile] * EPS
     return worst
 
 
@@ -197,9 +212,7 @@ def test_compiled_line_agrees_with_the_numpy_path(monkeypatch, profile, segment,
     sets = _receivers(light, seed=len(segment) + 7 * len(sides))
     for name, (p, n) in sets.items():
         fast, slow = _both_paths(monkeypatch, light, p, n)
-        # The isotropic line uses only correctly rounded operations (+ − × ÷ √), so the two
-        # paths agree to the bit; the tube and strip also call atan2 from the math library.
-        _assert_agree(fast, slow, bitwise=profile == "isotropic")
+        _assert_agree(fast, slow, profile)
         finite_lit = int(((slow > 0.0) & np.isfinite(slow)).sum())
         if name == "on-line" and segment == "axis" and profile != "isotropic":
             assert finite_lit == 0  # exactly on the line: the tube and the strip seen edge on
@@ -226,12 +239,13 @@ def test_compiled_line_agrees_with_the_numpy_path_in_rgb_and_broadcast(monkeypat
         light = _light(profile, "bench", "both", strength=[1.0, 0.5, 0.0], color=[0.5, 1.0, 2.0])
         fast, slow = _both_paths(monkeypatch, light, p, n)
         assert fast.shape == (5000, 3)
-        _assert_agree(fast, slow, bitwise=profile == "isotropic")
+        _assert_agree(fast, slow, profile)
         fast, slow = _both_paths(monkeypatch, light, p, [0.0, 0.0, 1.0])  # one normal for all
         assert fast.shape == (5000, 3)
-        _assert_agree(fast, slow, bitwise=profile == "isotropic")
+        _assert_agree(fast, slow, profile)
         scalar = _light(profile, "bench", "both")
         monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 1)
+        # The same kernel on the same receivers; the colour is one product per channel after it.
         np.testing.assert_array_equal(light.irradiance(p, n),
                                       scalar.irradiance(p, n)[:, None]
                                       * np.array([0.5, 0.5, 0.0]))
@@ -242,6 +256,7 @@ def test_compiled_line_takes_strided_inputs(compiled):
     pn = rng.normal(size=(3000, 6))
     p, n = pn[:, :3], _unit(pn[:, 3:])  # p not contiguous
     light = _light("cylinder", "bench")
+    # The same kernel on the same values (the wrapper makes them contiguous): the same bits.
     np.testing.assert_array_equal(light.irradiance(p, n),
                                   light.irradiance(np.ascontiguousarray(p), n))
 
@@ -259,4 +274,6 @@ def test_compiled_line_does_not_depend_on_the_number_of_threads(compiled):
         one = light.irradiance(p, n)
     finally:
         numba.set_num_threads(threads)
-    np.testing.assert_array_equal(light.irradiance(p, n), one)
+    # The same compiled code per receiver; but numba may vectorise the loop (a vector atan2 in
+    # its body, the scalar one in the remainder, which moves with the split): as two paths.
+    _assert_agree(light.irradiance(p, n), one, "lambertian")
