@@ -92,3 +92,63 @@ def test_peers_record_replaces_stopped_runs_by_null():
     record = [{"runs": [("a", 1.0, float("nan")), ("b", 2.0, 1e-3)], "ours": [None, 0.5]}]
     assert peers._finite(record) == [{"runs": [["a", 1.0, None], ["b", 2.0, 1e-3]],
                                       "ours": [None, 0.5]}]
+
+
+# --- where the report goes: stdout by default, a file only when asked -----------------------
+
+def _fake_section(monkeypatch):
+    """Make the benchmark run one instant section (the real ones take minutes)."""
+    import sys
+    import types
+
+    import radiometry.bench as bench
+
+    module = types.ModuleType("radiometry.bench._fake_section")
+    module.run = lambda quick: f"## Fake section\n\nquick = {quick}\n"
+    monkeypatch.setitem(sys.modules, "radiometry.bench._fake_section", module)
+    monkeypatch.setattr(bench, "sections", lambda: ["_fake_section"])
+
+
+@pytest.mark.parametrize("entry", ["radiometry", "python -m radiometry.bench"])
+def test_bench_quick_prints_the_report_and_leaves_docs_performance_alone(tmp_path, monkeypatch,
+                                                                         capsys, entry):
+    # Run where a checkout keeps its record: docs/performance.md must come out as it went in.
+    from radiometry.bench.__main__ import cli
+    from radiometry.cli import main
+
+    _fake_section(monkeypatch)
+    monkeypatch.chdir(tmp_path)
+    record = tmp_path / "docs" / "performance.md"
+    record.parent.mkdir()
+    record.write_text("# Performance\n\nthe measured record\n")
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    status = main(["bench", "--quick"]) if entry == "radiometry" else cli(["--quick"])
+    out = capsys.readouterr().out
+    assert status == 0
+    assert record.read_text() == "# Performance\n\nthe measured record\n"
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before  # no new file
+    assert out.startswith("# Performance\n") and "(quick run)" in out
+    assert "## Fake section\n\nquick = True" in out
+
+
+def test_bench_writes_docs_performance_only_with_an_explicit_out(tmp_path, monkeypatch, capsys):
+    from radiometry.cli import main
+
+    _fake_section(monkeypatch)
+    monkeypatch.chdir(tmp_path)
+    assert main(["bench", "--quick", "--out", "docs/performance.md"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert "docs/performance.md" in captured.err
+    text = (tmp_path / "docs" / "performance.md").read_text()
+    assert text.startswith("# Performance\n") and "quick = True" in text
+    assert "radiometry bench --out docs/performance.md" in text  # how to regenerate it
+
+
+def test_bench_main_without_out_writes_no_file(tmp_path, monkeypatch):
+    import radiometry.bench as bench
+
+    _fake_section(monkeypatch)
+    monkeypatch.chdir(tmp_path)
+    report = bench.main(quick=True)
+    assert report.startswith("# Performance\n") and list(tmp_path.iterdir()) == []
