@@ -3,6 +3,7 @@
 import csv
 import io
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -333,3 +334,207 @@ def test_cli_plot_labels_carry_units_and_channels(tmp_path, monkeypatch):
     assert len(e_rgb.get_lines()) == 9 and len(l_rgb.get_lines()) == 3  # 3 quantities × RGB
     assert e_ph.get_ylabel() == "illuminance E [lx]" and "[cd m$^{-2}$]" in l_ph.get_ylabel()
     assert len(e_ph.get_lines()) == 3 and e_ph.get_title() == "Bonus 2: floor"
+
+
+# --- a file of the other kind: render scene to solve, problem file to render/validate --------
+
+POINT_PATH = ROOT / "problems" / "point.toml"
+RENDER_PATH = ROOT / "problems" / "render-point-plane.toml"
+
+
+@pytest.mark.parametrize(("argv", "kind", "how"), [
+    (["render", str(POINT_PATH), "-o", "OUT.png"], "a problem file",
+     f"radiometry solve {POINT_PATH}"),
+    (["validate", str(POINT_PATH)], "a problem file", f"radiometry solve {POINT_PATH}"),
+    (["validate", str(POINT_PATH), "--renderer", "raster"], "a problem file",
+     f"radiometry validate {POINT_PATH} --renderer mitsuba"),
+    (["solve", str(RENDER_PATH)], "a render scene", f"radiometry render {RENDER_PATH} -o"),
+    (["validate", str(RENDER_PATH), "--renderer", "mitsuba"], "a render scene",
+     f"radiometry validate {RENDER_PATH}`"),
+], ids=["render-problem", "validate-problem", "validate-raster-problem", "solve-render-scene",
+        "validate-mitsuba-render-scene"])
+def test_cli_a_file_of_the_other_kind_says_which_it_is_and_how_to_run_it(tmp_path, capsys,
+                                                                          monkeypatch, argv,
+                                                                          kind, how):
+    # Not "surfaces: unknown key" from the other loader: the kind, and the command that reads it.
+    pytest.importorskip("radiometry.raster.cli")
+    monkeypatch.chdir(tmp_path)
+    status = main(argv)
+    out, err = capsys.readouterr()
+    assert status == 2 and out == ""
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith(f"radiometry: error: {argv[1]}: this is {kind} "), err
+    assert how in err, err
+    assert "unknown key" not in err
+    assert not (tmp_path / "OUT.png").exists()
+
+
+# --- --at: @FILE, @- (stdin), many values, empty items, negative values -------------------
+
+def _s_column(text):
+    return [float(r[1]) for r in _rows(text)[1]]
+
+
+def test_cli_at_reads_one_value_a_line_from_a_file(tmp_path, capsys):
+    values = tmp_path / "s.txt"
+    values.write_text("0.5\n1\n  2.0  \n")  # spaces around a number are allowed, as float() does
+    assert main(["solve", str(POINT_PATH), "--at", f"@{values}"]) == 0
+    assert _s_column(capsys.readouterr().out) == [0.5, 1.0, 2.0]
+
+
+def test_cli_at_dash_reads_the_values_from_stdin(capsys, monkeypatch):
+    monkeypatch.setattr(sys, "stdin", io.StringIO("0.25\n3\n"))
+    assert main(["solve", str(POINT_PATH), "--at", "@-"]) == 0
+    assert _s_column(capsys.readouterr().out) == [0.25, 3.0]
+
+
+def test_cli_at_file_carries_a_hundred_thousand_values(tmp_path, capsys):
+    # 10^5 values are ~1.3 MB of text, beyond the OS limit on one argument (128 kB on Linux).
+    n = 100_000
+    s = np.linspace(-5.0, 5.0, n)
+    values = tmp_path / "s.txt"
+    values.write_text("".join(f"{x!r}\n" for x in s.tolist()))
+    out = tmp_path / "p.csv"
+    assert main(["solve", str(POINT_PATH), "--at", f"@{values}", "--csv", str(out)]) == 0
+    got = np.array(_s_column(out.read_text()))
+    assert got.shape == (n,)
+    np.testing.assert_array_equal(got, s)  # the text round-trips: same float64, in order
+    assert capsys.readouterr().err.startswith(f"radiometry: wrote {n} rows to {out}; ")
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("0.5,,1", "item 2 of 3 is empty (got '0.5,,1'); expected numbers separated by single "
+               "commas"),
+    ("0.5,1,", "item 3 of 3 is empty"),
+    (",0.5", "item 1 of 2 is empty"),
+    ("0.5, ,1", "item 2 of 3 is empty"),
+    ("0.5,nan", "item 2 of 2 must be finite (got 'nan')"),
+    ("@", "cannot read"),
+])
+def test_cli_at_refuses_empty_items_with_a_clear_message(capsys, text, message):
+    with pytest.raises(SystemExit) as info:
+        main(["solve", str(BONUS2_PATH), "--at", text])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith("radiometry solve: error: argument --at") and message in err, err
+
+
+@pytest.mark.parametrize(("lines", "message"), [
+    ("0.5\n\n1\n", "line 2 is empty (expected one number a line)"),
+    ("0.5\n1,2\n", "line 2 is not a number (got '1,2')"),
+    ("", "no values (expected one number a line)"),
+])
+def test_cli_at_file_names_the_bad_line(tmp_path, capsys, lines, message):
+    values = tmp_path / "s.txt"
+    values.write_text(lines)
+    with pytest.raises(SystemExit) as info:
+        main(["solve", str(BONUS2_PATH), "--at", f"@{values}"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{values}: {message}" in err, err
+
+
+@pytest.mark.parametrize("argv", [["--at", "-1,0.5"], ["--at=-1,0.5"], ["--at", "-.5,1"],
+                                  ["--at", "-1e-3"]], ids=["space", "equals", "dot", "exponent"])
+def test_cli_at_accepts_negative_values(capsys, argv):
+    # On a plane s runs both ways from the origin, so negative s are points of the surface.
+    assert main(["solve", str(POINT_PATH), *argv]) == 0
+    expected = [float(x) for x in argv[-1].removeprefix("--at=").split(",")]
+    assert _s_column(capsys.readouterr().out) == expected
+
+
+def test_cli_at_negative_value_before_the_file_and_other_options_still_parse(tmp_path, capsys):
+    out = tmp_path / "p.csv"
+    assert main(["solve", "--at", "-2,1", str(POINT_PATH), "--csv", str(out)]) == 0
+    assert _s_column(out.read_text()) == [-2.0, 1.0]
+    # An option after --at is not taken for its value.
+    with pytest.raises(SystemExit):
+        main(["solve", str(POINT_PATH), "--at", "--csv", str(out)])
+    assert "argument --at: expected one argument" in capsys.readouterr().err
+
+
+# --- a reader that stops early: `radiometry solve F | head -1` -----------------------------
+
+def _solve_into_head(tmp_path, problem):
+    """Run ``radiometry solve PROBLEM | head -1`` in a shell; (exit status of radiometry, the
+    line head printed, radiometry's stderr)."""
+    err = tmp_path / "stderr.txt"
+    command = [*_console_script(), "solve", str(problem)]
+    script = ('"$@" 2>"$ERR" | head -1; exit "${PIPESTATUS[0]}"')
+    env = dict(os.environ, PYTHONPATH=str(ROOT), ERR=str(err))
+    run = subprocess.run(["bash", "-c", script, "bash", *command], capture_output=True,
+                         text=True, env=env, timeout=120)
+    return run.returncode, run.stdout, err.read_text()
+
+
+@pytest.mark.skipif(shutil.which("bash") is None or shutil.which("head") is None,
+                    reason="needs bash and head")
+def test_cli_output_cut_short_by_head_exits_quietly(tmp_path):
+    # problems/point.toml's 201 rows may fit in the pipe's buffer before head exits (status 0);
+    # 50001 rows (~4 MB) cannot, so radiometry meets the closed pipe: status 141 = 128 + SIGPIPE.
+    status, line, err = _solve_into_head(tmp_path, POINT_PATH)
+    assert line.startswith("surface,s,x,y,z,E_direct") and line.count("\n") == 1
+    assert err == "" and status in (0, 141), (status, err)
+    big = tmp_path / "big.toml"
+    big.write_text(_edit(POINT_PATH.read_text(), ("num = 201", "num = 50001")))
+    status, line, err = _solve_into_head(tmp_path, big)
+    assert line.startswith("surface,s,x,y,z,E_direct")
+    assert err == "" and status == 141, (status, err)
+
+
+# --- the stderr summary after --csv ---------------------------------------------------------
+
+SUMMARY = re.compile(r"radiometry: wrote (\d+) rows? to (.+); largest err_est/E_total (\S+) at "
+                     r"s = (\S+); (\d+\.\d\d) s\n")
+
+
+def test_cli_solve_csv_prints_one_summary_line_on_stderr(tmp_path, capsys):
+    out = tmp_path / "b.csv"
+    assert main(["solve", str(BONUS2_PATH), "--csv", str(out), "--at", "0.5,1,2", "--tol",
+                 "1e-6"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    m = SUMMARY.fullmatch(captured.err)
+    assert m is not None, captured.err
+    assert (m[1], m[2]) == ("3", str(out))
+    # The largest err_est / E_total: the interreflection's bound, within the tol asked for.
+    assert 0.0 < float(m[3]) <= 1e-6 and float(m[4]) in (0.5, 1.0, 2.0)
+    assert float(m[5]) < 60.0
+    # Without --csv the CSV is on stdout and stderr stays empty.
+    assert main(["solve", str(POINT_PATH), "--at", "1"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+# --- CSV numbers: the shortest text that reads back as the same float64 ---------------------
+
+def _numbers(text):
+    header, rows = _rows(text)
+    return header, [[c for c in r[1:] if c != ""] for r in rows]
+
+
+def test_cli_csv_numbers_are_the_shortest_round_trip_text(capsys):
+    assert main(["solve", str(POINT_PATH), "--at", "0.03,0.1,0.7,5.9"]) == 0
+    header, rows = _numbers(capsys.readouterr().out)
+    assert [r[0] for r in rows] == ["0.03", "0.1", "0.7", "5.9"]  # not 0.029999999999999999
+    for row in rows:
+        for cell in row:
+            # repr(float) is the shortest text that reads back as the same float64.
+            assert repr(float(cell)) == cell, cell
+
+
+def test_result_csv_reads_back_as_the_same_float64():
+    from radiometry.problem import load_problem
+    from radiometry.solve import CSV_QUANTITIES, solve
+
+    result = solve(load_problem(ROOT / "problems" / "point-opengl.toml"),
+                   at=[0.03, 1.0 / 3.0, 2.0, -7.5])
+    header, rows = _rows(result.csv_text())
+    table = np.array([[float(c) if c != "" else np.nan for c in r[1:]] for r in rows])
+    # Reading the text back is exact by construction (the property under test), so the
+    # comparison is bit for bit, not a numerical tolerance.
+    np.testing.assert_array_equal(table[:, 0], result.s)
+    np.testing.assert_array_equal(table[:, 1:4], result.points)
+    values = np.hstack([getattr(result, q) for q in CSV_QUANTITIES])
+    np.testing.assert_array_equal(table[:, 4:], values)
+    assert all(repr(float(c)) == c for r in rows for c in r[1:] if c != "")  # and shortest
