@@ -95,6 +95,8 @@ def test_line_light_shapes_rgb_broadcast_and_blocks():
     e = scalar.irradiance(p, [0.0, 0.0, 1.0])
     assert e.shape == (20000,)
     one_by_one = np.array([scalar.irradiance(q, [0.0, 0.0, 1.0])[0] for q in p[::997]])
+    # The isotropic line calls no library function: the same correctly rounded operations on a
+    # row alone or in a block give the same bits.
     np.testing.assert_array_equal(e[::997], one_by_one)
     rgb = light.irradiance(p[:5], np.tile([0.0, 0.0, 1.0], (5, 1)))
     assert rgb.shape == (5, 3)

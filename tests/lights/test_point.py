@@ -145,6 +145,8 @@ def test_point_light_shapes_broadcast_and_chunks_agree_with_rowwise_values():
     e_one_normal = light.irradiance(p, [0.0, 0.0, 1.0])  # one normal for every point
     rows = np.array([light.irradiance(p[i], [0.0, 0.0, 1.0])[0]
                      for i in (0, 1, CHUNK - 1, CHUNK, CHUNK + 16)])
+    # Only + − × ÷ √ (correctly rounded) in a fixed order: a row alone or in a chunk, in any
+    # layout, gives the same bits.
     np.testing.assert_array_equal(e_one_normal[[0, 1, CHUNK - 1, CHUNK, CHUNK + 16]], rows)
     # A non-contiguous view of the points gives the same values.
     wide = np.zeros((p.shape[0], 6))

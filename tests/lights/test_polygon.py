@@ -102,7 +102,9 @@ def test_polygon_light_broadcasts_one_normal_over_many_points():
     p = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, -1.0], [3.0, 0.0, 0.0]])
     e = light.irradiance(p, [0.0, 0.0, 1.0])
     each = [light.irradiance(q, [0.0, 0.0, 1.0])[0] for q in p]
-    np.testing.assert_array_equal(e, each)
+    # numpy may take a SIMD or a scalar atan2 by array length (<= 4 ulps each, ~8 per edge term
+    # with its products); the contour sum amplifies that by 1, 1 and 24 for these receivers.
+    np.testing.assert_allclose(e, each, rtol=2 * 8 * 25 * np.finfo(float).eps, atol=0.0)
 
 
 # ---------------------------------------------------------------- energy identity

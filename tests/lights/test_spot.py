@@ -178,6 +178,8 @@ def test_spot_light_without_cutoff_is_an_isotropic_point_light():
     n /= np.linalg.norm(n, axis=1)[:, None]
     spot = SpotLight((0.1, 0.0, 0.5), (0.0, 0.0, -1.0), 2.0, cutoff_deg=180.0, exponent=3.0)
     point = PointLight((0.1, 0.0, 0.5), 2.0)
+    # Cut-off 180°: the spot's cone is skipped, so both run the point light's code on the same
+    # receivers (the same operations): the same bits.
     np.testing.assert_array_equal(spot.irradiance(p, n), point.irradiance(p, n))
     assert spot.power() == pytest.approx(point.power(), rel=1e-15)
 

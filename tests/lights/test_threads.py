@@ -1,9 +1,18 @@
-"""The closed forms split large receiver sets over threads: the split must not change a bit."""
+"""The closed forms split large receiver sets over threads: the split must not change a bit.
+
+That is the same code on the same input, not two paths: the threads' bounds are multiples of
+``point.CHUNK`` and every light's own evaluation block divides it, so with any number of workers
+each block is the same numpy calls on the same rows (the test checks that premise first).
+"""
 
 import numpy as np
 import pytest
 
+import radiometry.lights.disk as disk_module
+import radiometry.lights.line as line_module
 import radiometry.lights.point as point_module
+import radiometry.lights.polygon as polygon_module
+import radiometry.lights.strip as strip_module
 from radiometry.lights import DiskLight, LineLight, PolygonLight, RectLight, StripLight, _compiled
 from radiometry.lights.point import CHUNK
 
@@ -19,6 +28,10 @@ LIGHTS = {
 
 @pytest.mark.parametrize("name", list(LIGHTS))
 def test_threaded_blocks_give_the_same_values_as_one_block(monkeypatch, name):
+    blocks = {"rect": polygon_module._CHUNK, "polygon": polygon_module._CHUNK,
+              "disk": disk_module._CHUNK, "line": line_module._BLOCK,
+              "strip": strip_module._BLOCK}
+    assert CHUNK % blocks[name] == 0          # the blocks do not move with the split
     light = LIGHTS[name]
     dim = getattr(light, "dim", 3)
     rng = np.random.default_rng(3)
