@@ -73,6 +73,11 @@ MIN_LENGTH = 1e-50
 #: colour, albedo): with distances within MIN_LENGTH … MAX_LENGTH the irradiance then stays
 #: within about 1e-200 … 1e200 W m^-2, far from overflow and from subnormal numbers.
 MIN_STRENGTH, MAX_STRENGTH = 1e-100, 1e100
+#: Keys whose vectors are directions or normals: any finite non-zero length. Outside
+#: DIRECTION_SCALE (largest |component|) they are scaled by a power of two into [0.5, 1), where
+#: squaring them can neither overflow (from ~1.3e154) nor underflow (below ~1.5e-154).
+_DIRECTION_KEYS = frozenset({"direction", "normal"})
+DIRECTION_SCALE = (1e-150, 1e150)
 #: Keys whose vectors are positions or edges [m] (directions and normals are not limited).
 _METRE_KEYS = frozenset({"position", "start", "end", "center", "corner", "edge1", "edge2",
                          "origin"})
@@ -250,7 +255,7 @@ class _Table:
     def vector(self, key: str, nonzero: bool = False, default: Any = _MISSING
                ) -> NDArray[np.float64]:
         return _vector(self.raw(key, default), self.dim, self.path, self.field(key), nonzero,
-                       metres=key in _METRE_KEYS)
+                       metres=key in _METRE_KEYS, direction=key in _DIRECTION_KEYS)
 
     def length(self, key: str) -> float:
         """A length [m] > 0 within MIN_LENGTH … MAX_LENGTH (strip length, width, radius)."""
@@ -291,7 +296,7 @@ def _number(v: Any, path: str, field: str, minimum: float | None = None,
 
 
 def _vector(v: Any, dim: int, path: str, field: str, nonzero: bool = False,
-            metres: bool = False) -> NDArray[np.float64]:
+            metres: bool = False, direction: bool = False) -> NDArray[np.float64]:
     mode = f"{dim}d"
     if not isinstance(v, list) or not all(_is_number(x) for x in v):
         raise ProblemError(path, field, f"must be a list of {dim} numbers", v)
@@ -306,6 +311,11 @@ def _vector(v: Any, dim: int, path: str, field: str, nonzero: bool = False,
         raise ProblemError(path, field, f"coordinates must be within ±{MAX_LENGTH:g} m "
                                         f"(beyond that the geometry overflows float64 "
                                         f"arithmetic)", v)
+    big = float(np.max(np.abs(a)))
+    if direction and not DIRECTION_SCALE[0] <= big <= DIRECTION_SCALE[1] and big > 0.0:
+        # Only its direction counts: scaled by a power of two (exact), so that a light's own
+        # |v| (a sum of squares) neither overflows nor underflows.
+        a = np.ldexp(a, -math.frexp(big)[1])
     return a
 
 

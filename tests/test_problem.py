@@ -5,6 +5,7 @@ import math
 import sys
 import tomllib
 import types
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -285,3 +286,138 @@ def test_problem_s_beyond_the_end_of_a_segment_names_stop():
     with pytest.raises(ProblemError, match=r"x.toml: output.s.stop: s must lie in \[0, 5\] m on "
                                            r"segment 'floor' \(got s = 6.0\)"):
         parse_problem(tomllib.loads(text), "x.toml")
+
+
+# --- values at the ends of float64: refused naming the file and the field, no numpy text ------
+
+def _problem(name, *pairs):
+    text = (ROOT / "problems" / name).read_text()
+    for old, new in pairs:
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    return text
+
+
+_STRIP_BY_ENDS = ("center = [2.0, 1.5]\nlength = 1.0\ntilt_deg = 30.0",
+                  "start = [0.0, 1.0]\nend = [1e300, 1.0]")
+
+# (case id, problem file, edits, the start of the message after "FILE: ")
+EXTREME_FILES = [
+    ("strip-length-1e300", "bonus2.toml", [("length = 1.0", "length = 1e300")],
+     "lights[0].length: must be within 1e-50 … 1e+50 m"),
+    ("strip-length-1e-300", "bonus2.toml", [("length = 1.0", "length = 1e-300")],
+     "lights[0].length: must be within 1e-50 … 1e+50 m"),
+    ("strip-too-short-for-its-centre", "bonus2.toml",
+     [("center = [2.0, 1.5]", "center = [2e40, 1.5]"), ("length = 1.0", "length = 1e-30")],
+     "lights[0].length: too small to tell its endpoints apart in float64"),
+    ("strip-center-1e308", "bonus2.toml", [("center = [2.0, 1.5]", "center = [1e308, 1.5]")],
+     "lights[0].center: coordinates must be within ±1e+50 m"),
+    ("strip-end-1e300", "bonus2.toml", [_STRIP_BY_ENDS], "lights[0].end: coordinates must be"),
+    ("point-position-1e308", "point.toml",
+     [("position = [0.0, 0.0, 2.0]", "position = [1e308, 1e308, 2.0]")],
+     "lights[0].position: coordinates must be within ±1e+50 m"),
+    ("intensity-1e300", "point.toml", [("intensity = 100.0", "intensity = 1e300")],
+     "lights[0].intensity: must be 0 or within 1e-100 … 1e+100"),
+    ("radiance-subnormal", "bonus2.toml", [("radiance = 1.0 ", "radiance = 1e-320 ")],
+     "lights[0].radiance: must be 0 or within 1e-100 … 1e+100"),
+    ("albedo-subnormal", "bonus2.toml", [("albedo = 1.0 ", "albedo = 1e-320 ")],
+     "surfaces[0].albedo: must be 0 or within 1e-100 … 1e+100"),
+    ("surface-origin-1e300", "point.toml",
+     [("origin = [0.0, 0.0, 0.0]", "origin = [0.0, 0.0, -1e300]")],
+     "surfaces[0].origin: coordinates must be within ±1e+50 m"),
+    ("rect-edge-1e300", "rect.toml", [("edge2 = [1.0, 0.0, 0.0]", "edge2 = [1e300, 0.0, 0.0]")],
+     "lights[0].edge2: coordinates must be within ±1e+50 m"),
+    ("polygon-vertex-1e300", "polygon.toml", [("[0.5, 1.0, 2.5]", "[1e300, 1.0, 2.5]")],
+     "lights[0].vertices[2]: coordinates must be within ±1e+50 m"),
+    ("disk-radius-1e300", "disk.toml", [("radius = 0.3", "radius = 1e300")],
+     "lights[0].radius: must be within 1e-50 … 1e+50 m"),
+    ("line-width-1e-300", "line-lambertian.toml", [("width = 0.05", "width = 1e-300")],
+     "lights[0].width: must be within 1e-50 … 1e+50 m"),
+    ("output-stop-1e300", "bonus2.toml", [("stop = 6.0", "stop = 1e300")],
+     "output.s.stop: must be within ±1e+50 m"),
+    ("output-s-list-1e300", "bonus2.toml",
+     [("s = { start = 0.0, stop = 6.0, num = 601 }", "s = [1.0, 1e300]")],
+     "output.s[1]: must be within ±1e+50 m"),
+    ("output-point-1e300", "disk.toml", [("[1.0, 0.5, 0.75]", "[1e300, 0.5, 0.75]")],
+     "output.points[2]: coordinates must be within ±1e+50 m"),
+]
+
+
+@pytest.mark.parametrize(("name", "edits", "message"), [c[1:] for c in EXTREME_FILES],
+                         ids=[c[0] for c in EXTREME_FILES])
+def test_load_problem_refuses_values_beyond_float64_naming_file_and_field(tmp_path, name, edits,
+                                                                          message):
+    path = tmp_path / "x.toml"
+    path.write_text(_problem(name, *edits))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # an overflow on the way is a RuntimeWarning: fail
+        with pytest.raises(ProblemError) as info:
+            load_problem(path)
+    text = str(info.value)
+    assert text.startswith(f"{path}: {message}"), text
+    assert "\n" not in text
+    for leak in ("zero-size array", "reduction", "identity", "array(", "dtype", "numpy"):
+        assert leak not in text, text
+
+
+def test_cli_strip_of_length_1e300_is_one_line_naming_the_field(tmp_path, capsys):
+    # The issue's case: was numpy's "zero-size array to reduction operation minimum which has
+    # no identity" after a stream of RuntimeWarnings.
+    from radiometry.cli import main
+
+    path = tmp_path / "x.toml"
+    path.write_text(BONUS2.replace("length = 1.0", "length = 1e300"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert main(["solve", str(path)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1
+    assert err.startswith(f"radiometry: error: {path}: lights[0].length: must be within ")
+
+
+# --- directions and normals are only directions: any finite non-zero length is read ---------
+
+# (problem file, the unit vector in it, the same direction with huge or tiny components)
+HUGE_DIRECTIONS = [
+    ("directional.toml", "direction = [0.5, 0.0, -0.8660254037844386]",
+     "direction = [0.5e308, 0.0, -0.8660254037844386e308]"),
+    ("spot-opengl.toml", "direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0, -1.7e308]"),
+    ("disk.toml", "normal = [0.3420201433256687, 0.0, -0.9396926207859084]",
+     "normal = [0.3420201433256687e308, 0.0, -0.9396926207859084e308]"),
+    ("line-lambertian.toml", "normal = [0.0, 0.5, -0.8660254037844386]",
+     "normal = [0.0, 0.5e-310, -0.8660254037844386e-310]"),
+    ("point.toml", "normal = [0.0, 0.0, 1.0]", "normal = [0.0, 0.0, 1e308]"),
+    ("bonus2.toml", "direction = [1.0, 0.0]", "direction = [1e308, 0.0]"),
+]
+
+
+@pytest.mark.parametrize(("name", "unit", "huge"), HUGE_DIRECTIONS,
+                         ids=[f"{c[0]}:{c[1].split()[0]}" for c in HUGE_DIRECTIONS])
+def test_load_problem_reads_a_direction_with_huge_components_as_its_direction(tmp_path, name,
+                                                                              unit, huge):
+    from radiometry.solve import solve
+
+    path = tmp_path / name
+    path.write_text(_problem(name, (unit, huge)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflow or underflow on the way
+        scaled = solve(load_problem(path), at=None if name == "disk.toml" else [0.5, 1.0],
+                       tol=1e-6)
+    reference = solve(load_problem(ROOT / "problems" / name),
+                      at=None if name == "disk.toml" else [0.5, 1.0], tol=1e-6)
+    # The two directions differ by the rounding of the decimal text (e.g. 0.5e308 is not
+    # exactly 0.5 × 1e308): a few ulps of each component, and E is a smooth function of the
+    # direction with a condition number of order 1 away from the horizon, so 1e-14 relative.
+    np.testing.assert_allclose(scaled.E_total, reference.E_total, rtol=1e-14, atol=0.0)
+
+
+def test_unit_of_a_vector_with_1e308_components_does_not_overflow():
+    from radiometry.vectors import norm, unit
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        u = unit([1e308, 1e308, 0.0])
+        length = norm(np.array([[1e308, 1e308, 0.0], [5e-324, 0.0, 0.0]]))
+    # 1/√2 to 1 ulp (the division by the hypot of two equal numbers).
+    np.testing.assert_allclose(u, [math.sqrt(0.5), math.sqrt(0.5), 0.0], rtol=2.3e-16, atol=0)
+    np.testing.assert_allclose(length, [math.sqrt(2.0) * 1e308, 5e-324], rtol=2.3e-16)
