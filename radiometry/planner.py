@@ -297,6 +297,34 @@ def _closed_form_name(light: Any) -> str:
     }.get(type(light).__name__, "closed form")
 
 
+#: The thin-strip model error of a Lambertian line light, relative, is about this times
+#: (w / d)² for width w at distance d (measured against the exact RectLight of the same
+#: w × L: 0.162 (w/d)² below the centre of 5 cm × 1.2 m at 2 m, 0.125 for an infinite strip,
+#: where the exact ratio is √(1 + (w/2d)²)).
+THIN_STRIP_COEFFICIENT = 1.0 / 6.0
+
+
+def thin_strip_note(light: Any, surface: Any) -> str | None:
+    """The model error of a Lambertian line light (the thin-strip limit), in words; else None.
+
+    The ``"lambertian"`` line light is a flat strip of width w shrunk to its centre line: it
+    integrates exactly along the length and takes the width as infinitesimal, so it is off the
+    exact w × L rectangle by about THIN_STRIP_COEFFICIENT · (w / d)² relative at distance d.
+    """
+    if type(light).__name__ != "LineLight" or getattr(light, "profile", "") != "lambertian":
+        return None
+    w = float(light.width)
+    ends = np.array([light.start, light.end], dtype=np.float64) - surface.origin[None, :]
+    d = float(np.min(np.abs(ends @ surface.normal)))  # the nearer end's height above the plane
+    size = (f"about {THIN_STRIP_COEFFICIENT * (w / d) ** 2:.1e} relative at its height "
+            f"d = {d:.3g} m above {surface.name!r}" if d > 0.0 else
+            "growing without bound next to it")
+    return (f"a Lambertian line light is the thin-strip limit of a flat w x L emitter "
+            f"(w = {w:.3g} m shrunk to its centre line), exact along its length: its model "
+            f"error against the exact rectangle grows as (w/d)^2/6, {size} (measured: 1.0e-4 "
+            f"below a 5 cm x 1.2 m strip at 2 m); a rect light gives the exact rectangle")
+
+
 def plan(scene: Any, tol: float = 1e-10) -> Plan:
     """Decide, for every pair in ``scene``, what to compute and how.
 
@@ -392,7 +420,8 @@ def plan(scene: Any, tol: float = 1e-10) -> Plan:
                     f"{role}; {_closed_form_name(light)}{occl}",
                     (f"~{n_eval} evaluations, ~{secs:.1g} s" if surf.name == out else
                      "one evaluation per solver node (part of the radiosity cost)"),
-                    "rounding, ~1e-15", secs))
+                    "rounding, ~1e-15" + (" of the model (thin-strip model error: see the note)"
+                                          if thin_strip_note(light, surf) else ""), secs))
             else:
                 secs = SECONDS_PER_QUADRATURE_POINT * max(n_eval, 1)
                 decisions.append(Decision(
@@ -427,17 +456,23 @@ def plan(scene: Any, tol: float = 1e-10) -> Plan:
                 first_radiosity = f"{src.name} -> {rcv.name}"
             where = ("exact element form factors (crossed strings) with occlusion by opaque "
                      "lights, graded meshes, a-posteriori error estimate" if two_d else
-                     "3D interreflection is not implemented yet: E_indirect is reported as 0")
+                     "3D interreflection is not implemented yet: solve refuses the scene")
             decisions.append(Decision(
                 "surface-surface", src.name, rcv.name, RADIOSITY,
                 f"rho > 0 and they see each other; {where}", cost,
                 f"<= {tol:.0e} relative (estimated per point)", secs))
 
     needs = any(d.action == RADIOSITY for d in decisions)
+    output_surface = surfaces[names.index(out)]
+    for li, light in enumerate(lights):
+        note = thin_strip_note(light, output_surface)
+        if note is not None:
+            notes.append(f"{_light_label(li, light)}: {note}")
     if not lights:
         notes.append("the scene has no lights: every irradiance is 0")
     if needs and not two_d:
-        notes.append("3D interreflection is not implemented yet: E_indirect = 0 in 3D scenes")
+        notes.append("3D interreflection is not implemented yet: solve refuses a 3D scene whose "
+                     "surfaces exchange light (set their albedos to 0 for the direct term alone)")
     if not needs and len(surfaces) < 2:
         notes.append("a single flat surface does not see itself: no interreflection")
     elif not needs:

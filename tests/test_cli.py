@@ -538,3 +538,42 @@ def test_result_csv_reads_back_as_the_same_float64():
     values = np.hstack([getattr(result, q) for q in CSV_QUANTITIES])
     np.testing.assert_array_equal(table[:, 4:], values)
     assert all(repr(float(c)) == c for r in rows for c in r[1:] if c != "")  # and shortest
+
+
+# --- --explain states the thin-strip model error of a Lambertian line light ----------------
+
+def test_cli_explain_states_the_thin_strip_model_error_of_a_lambertian_line(capsys):
+    assert main(["solve", str(ROOT / "problems" / "line-lambertian.toml"), "--explain"]) == 0
+    text = capsys.readouterr().out
+    note = next(line for line in text.splitlines() if "thin-strip limit" in line)
+    assert note.startswith("Note: lights[0] (LineLight): a Lambertian line light is the "
+                           "thin-strip limit of a flat w x L emitter (w = 0.05 m")
+    assert "about 1.0e-04 relative at its height d = 2 m above 'floor'" in note
+    assert "a rect light gives the exact rectangle" in note
+    assert "thin-strip model error: see the note" in text
+    # The isotropic and cylinder profiles are not strips: no such note.
+    assert main(["solve", str(ROOT / "problems" / "line-isotropic.toml"), "--explain"]) == 0
+    assert "thin-strip" not in capsys.readouterr().out
+
+
+def test_thin_strip_model_error_is_the_one_the_explain_text_states():
+    # The Lambertian line light against the exact rectangle of the same 5 cm × 1.2 m, facing
+    # down at 2 m (problems/line-lambertian.toml untilted). Both are closed forms (rounding
+    # ~1e-15), so their gap is the model error alone; the docs and --explain say 1.0e-4.
+    from radiometry.lights.line import LineLight
+    from radiometry.lights.polygon import RectLight
+    from radiometry.planner import THIN_STRIP_COEFFICIENT
+
+    w, length, h = 0.05, 1.2, 2.0
+    line = LineLight([-0.6, 0.0, h], [0.6, 0.0, h], profile="lambertian", radiance=1.0,
+                     width=w, normal=[0.0, 0.0, -1.0])
+    rect = RectLight([-0.6, 0.5 * w, h], [length, 0.0, 0.0], [0.0, -w, 0.0], radiance=1.0)
+    y = np.linspace(-4.0, 4.0, 161)
+    points = np.stack([np.zeros_like(y), y, np.zeros_like(y)], axis=1)
+    normals = np.tile([0.0, 0.0, 1.0], (y.size, 1))
+    exact, thin = rect.irradiance(points, normals), line.irradiance(points, normals)
+    rel = (thin - exact) / exact
+    assert 0.95e-4 < rel[80] < 1.05e-4          # below the centre: 1.013e-4 measured
+    assert np.max(np.abs(rel)) < 1.1e-4  # -1.054e-4 at y = ±2.4 m (0 near ±0.9 m, -7.8e-5 at ±4)
+    estimate = THIN_STRIP_COEFFICIENT * (w / h) ** 2
+    assert 0.5 * np.max(np.abs(rel)) < estimate < 2.0 * np.max(np.abs(rel))
