@@ -197,7 +197,7 @@ def _disk_vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2):  # pragma: no c
     rho = math.sqrt(rho2)
     a = pz2 + rho2 + big_r * big_r
     b = math.sqrt(pz2 + (rho - big_r) ** 2) * math.sqrt(pz2 + (rho + big_r) ** 2)
-    c = pz2 + rho2 - big_r * big_r
+    c = pz2 + (rho - big_r) * (rho + big_r)       # |C| <= B to rounding (as disk._vector_form)
     if c > 0.0:
         f_par = 2.0 * big_r ** 2 * pz2 / (b * (b + abs(c)))
     else:
@@ -224,14 +224,20 @@ def _disk_segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha,
     s1 = math.sin(0.5 * theta1)
     x_arg = amk * cos_a + 2.0 * k * math.sin(0.5 * (alpha + theta_m)) * s1
     j_arc = 2.0 / b * math.atan2(b * sin_a, x_arg)
-    d1 = amk + 2.0 * k * s1 ** 2
-    ratio = 2.0 * math.sin(theta_m) * sin_a / d1
-    x = k * ratio
-    log_ratio = 1.0 if abs(x) < 1e-300 else math.log1p(x) / x
-    k_sin = ratio * log_ratio
     h1 = 0.5 * theta1
     h2 = 0.5 * theta1 + alpha
     c1, c2, s2 = math.cos(h1), math.cos(h2), math.sin(h2)
+    # ∫ sin θ / D = log(D2/D1)/k, D_i sums of non-negative terms; log1p near D2/D1 = 1.
+    d1 = amk + 2.0 * k * s1 ** 2
+    d2 = amk + 2.0 * k * s2 ** 2
+    ratio = 2.0 * math.sin(theta_m) * sin_a / d1
+    x = k * ratio
+    if abs(x) > 0.5:
+        k_sin = math.log(d2 / d1) / k
+    elif abs(x) < 1e-300:
+        k_sin = ratio
+    else:
+        k_sin = ratio * (math.log1p(x) / x)
     sv = b / amk
     re = (c1 * c2 + sv * sv * s1 * s2) * cos_a + sv * sin_a * sin_a
     im1 = sin_a * 2.0 * (c1 * c2 - sv * s1 * s2) / (b + amk)
@@ -243,17 +249,30 @@ def _disk_segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha,
     g_t = -gx * sin_psi + gy * cos_psi
     n_rho = nx * cos_psi + ny * sin_psi
     c0 = big_r * (nz * (big_r - rho) + n_rho * pz)
-    k_safe = k if k > 0.0 else 1.0
-    if 2.0 * k >= a:
-        arc = c0 * j_arc - big_r * g_r * (2.0 * alpha - amk * j_arc) / k_safe
-    else:
-        arc = nz * big_r ** 2 * j_arc + big_r * g_r * k_cos
-    arc = arc + big_r * g_t * k_sin
+    # The rim or the axis form, whichever's terms cancel less; as disk._segment_contour.
+    axis_1 = nz * big_r ** 2 * j_arc
+    axis_2 = big_r * g_r * k_cos
+    size = abs(axis_1) + abs(axis_2)
+    arc = axis_1 + axis_2
+    if k > 0.0:
+        rim_1 = c0 * j_arc
+        rim_2 = -big_r * g_r * (2.0 * alpha - amk * j_arc) / k
+        if abs(rim_1) + abs(rim_2) < size:
+            size = abs(rim_1) + abs(rim_2)
+            arc = rim_1 + rim_2
+    sin_term = big_r * g_t * k_sin
+    arc = arc + sin_term
+    size += abs(sin_term)
     xa, ya = big_r * math.cos(phi0 + alpha) - px, big_r * math.sin(phi0 + alpha) - py
     xb, yb = big_r * math.cos(phi0 - alpha) - px, big_r * math.sin(phi0 - alpha) - py
-    chord = _edge_term(xa, ya, xb, yb, xb - xa, yb - ya, pz, nx, ny, nz)
+    # The chord's term is −β|n| (a × b ∥ n), |a × b| = 2R sin α pz|n|/s; as
+    # disk._segment_contour.
+    s = math.hypot(nx, ny)
+    norm = math.sqrt(s * s + nz * nz)
+    chord = -norm * math.atan2(2.0 * big_r * sin_a * pz * norm / s, xa * xb + ya * yb + pz * pz)
     total = arc + chord
-    amp = (abs(arc) + abs(chord)) / abs(total) if total != 0.0 else math.inf
+    size += abs(chord)
+    amp = size / abs(total) if total != 0.0 else math.inf
     return -0.5 * total, amp
 
 
@@ -300,7 +319,7 @@ def _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0, s_r, is_cut, t01, wt, x
 
 def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour_limit,
                   far_contour_limit, sliver, tiers, theta_orders, theta_alpha_max, theta_caps,
-                  segment_tiers, t01s, wts, xvs, wvs, n_theta, n_v, e,
+                  segment_tiers, t01s, wts, xvs, wvs, n_theta, n_v, plane_ulps, e,
                   redo):  # pragma: no cover - compiled
     """Per receiver, disk._unit_irradiance: the vector form, or the segment's contour, or where
     those cancel too much the θ–v quadrature (``tiers`` the lower distance ratios of the far
@@ -309,12 +328,14 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
     after them; each row padded, its first n_theta or n_v entries the rule); e not yet clamped
     at 0. A sliver
     (gap < sliver·s_R) is left to the numpy path, which recomputes its gap in double-double:
-    redo is True there."""
+    redo is True there. Receivers within plane_ulps units of rounding of |p − c|₁ of the
+    disk's plane are in it (0), as disk._unit_irradiance."""
     for k in numba.prange(p.shape[0]):
         px, py, pz, nx, ny, nz = _local(p, n, k, center, frame)
         e[k] = 0.0
         redo[k] = False
-        if not _emits(sides, pz):
+        band = (abs(px) + abs(py) + abs(pz)) * (plane_ulps * 2.0**-53)
+        if not _emits(sides, pz) or abs(pz) <= band:
             continue
         if pz < 0.0:
             nz = -nz
@@ -458,8 +479,8 @@ def disk_contour(p: np.ndarray, n: np.ndarray, center: np.ndarray, frame: np.nda
                  big_r: float, sides: str, far2: float, cancellation: float,
                  contour_limit: float, far_contour_limit: float, sliver: float, rules: list,
                  theta_orders: np.ndarray, theta_alpha_max: np.ndarray, theta_rules: list,
-                 theta_caps: np.ndarray,
-                 segment_rules: list) -> tuple[np.ndarray, np.ndarray]:
+                 theta_caps: np.ndarray, segment_rules: list,
+                 plane_ulps: float = 16.0) -> tuple[np.ndarray, np.ndarray]:
     """Unit irradiance of the disk (not yet clamped at 0) for receivers p, n (N, 3), and the
     receivers left to the numpy path (slivers, see ``disk.SLIVER_RATIO``); ``rules`` the
     far-field tiers (lower ratio, θ nodes on [0, 1], θ weights, v nodes, v weights), of which
@@ -478,7 +499,7 @@ def disk_contour(p: np.ndarray, n: np.ndarray, center: np.ndarray, frame: np.nda
                   SIDES[sides], far2, cancellation, contour_limit, far_contour_limit, sliver,
                   tiers, theta_orders.astype(np.float64), theta_alpha_max,
                   theta_caps.astype(np.int64),
-                  segment_tiers, *_padded(every), e, redo)
+                  segment_tiers, *_padded(every), float(plane_ulps), e, redo)
     return e, redo
 
 

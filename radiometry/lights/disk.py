@@ -14,8 +14,11 @@ element parallel and perpendicular to a disk):
           {B (A + B)}, \qquad F_\parallel = \tfrac12\Bigl(1 - \frac{C}{B}\Bigr)
           = \frac{2 R^2 p_z^2}{B (B + C)},
 
-C = pz² + ρ² − R². 1 − C/B is written as (B² − C²)/(B(B + C)) with B² − C² = 4R²pz² when C > 0
-(no cancellation far from the disk) and kept as (B − C)/(2B) when C ≤ 0; the perpendicular part
+C = pz² + ρ² − R², formed as pz² + (ρ − R)(ρ + R) from the factors B is made of, so that
+|C| <= B (Cauchy–Schwarz) holds to rounding and F∥ <= 1 next to the rim (ρ² − R² would cancel
+to ~eps R² there, much more than B). 1 − C/B is written as (B² − C²)/(B(B + C)) with
+B² − C² = 4R²pz² when C > 0 (no cancellation far from the disk) and kept as (B − C)/(2B) when
+C ≤ 0; the perpendicular part
 (h/2ρ)(A/B − 1) becomes 2R²hρ/(B(A + B)) since A² − B² = 4R²ρ², with no division by ρ.
 
 *Receiver's plane cutting the disk* — the clipped disk is a circular segment. Lambert's contour
@@ -30,10 +33,27 @@ k = 2Rρ and D(θ) = A − k cos θ,
 (g_r, g_t) the radial and tangential components of (nx pz − nz px, ny pz − nz py). The three
 integrals are elementary: ∫dθ/D = (2/B)·atan2(B sin α, A cos α − k cos θm) (θm the mid-angle;
 a single atan2 of the rotated half-angle vectors, free of the branch of tan θ/2);
-∫sin θ/D = (1/k) log1p((D2 − D1)/D1) with D2 − D1 = 2k sin θm sin α, evaluated without dividing
-by k; ∫cos θ/D = (A∫dθ/D − Δθ)/k, whose cancellation for a receiver near the axis (k ≪ A) is
-removed by writing it as k ΔΘ/(B(A + B)) + 2·atan2(k·I1, Re)/k with I1 and Re the exact imaginary
-part (divided by k) and real part of the rotated half-angle vectors.
+∫sin θ/D = (1/k) log(D2/D1), D_i = (A − k) + 2k sin²(θ_i/2) sums of non-negative terms, and
+where D2/D1 is within 1/2 of 1 (1/k) log1p((D2 − D1)/D1) with D2 − D1 = 2k sin θm sin α,
+evaluated without dividing by k; ∫cos θ/D = (A∫dθ/D − Δθ)/k, whose cancellation for a
+receiver near the axis (k ≪ A) is removed by writing it as k ΔΘ/(B(A + B)) + 2·atan2(k·I1, Re)/k
+with I1 and Re the exact imaginary part (divided by k) and real part of the rotated half-angle
+vectors.
+
+The arc's first two terms are taken either as written (the axis form) or, with cos θ =
+1 − (1 − cos θ), as c0 ∫dθ/D − R g_r ∫(1 − cos θ)/D with the exact small coefficient
+c0 = R(n_z (R − ρ) + n_ρ pz) (the rim form), whichever's two terms cancel less. The chord's term
+is −β|n| with β = atan2(2R sin α pz|n|/s, a·b + pz²) (s = |(nx, ny)|): the chord lies in the
+receiver's plane, at pz|n|/s from it.
+
+*Receivers in the disk's plane*, inside, outside or on the rim: cos θe = 0 over the whole disk,
+so E = 0 there, the value in the plane and its limit along it (the convention of
+:mod:`radiometry.lights.polygon`, whose module notes give the reasoning). A receiver counts as in
+the plane when its height is at most ``polygon.PLANE_ULPS`` units of rounding (2^-53) of
+|px| + |py| + |pz|, the rounding of its frame change: the nearest floats to rim points of a
+tilted disk get 0, as the exact rim points of an axis-aligned one do, on both paths. Just above
+the plane E jumps to its limit from above (up to π Le inside the rim), as the defining integral
+does.
 
 *Far field* (distance ≥ ``FAR_FIELD_RATIO`` R), when the arc and chord terms of a cut disk cancel by
 more than ``FAR_CONTOUR_LIMIT`` or the terms of the vector form by more than ``CANCELLATION_LIMIT``
@@ -78,7 +98,9 @@ their inputs (measured: a relative change of 1e-15 in any of them moves E by ≤
 Compiled path. With the optional ``fast`` extra (numba) and at least
 ``_compiled.MIN_RECEIVERS`` receivers, the same closed forms and
 quadrature rules run in compiled code (:mod:`radiometry.lights._compiled`), one receiver at a
-time; the two paths agree to ~1e-15 and are tested against the same 30-digit references.
+time; the two paths agree within 128 ulps of the sum of their terms' magnitudes
+(:func:`terms_magnitude`: each path's own rounding, however much the terms cancel) and are
+tested against the same 30-digit references.
 
 References
 ----------
@@ -102,10 +124,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from radiometry import exact
 from radiometry.lights import _compiled
-from radiometry.lights.base import apply_spectrum, check_sides, positive, spectrum
+from radiometry.lights.base import apply_spectrum, check_sides, positive, receiver_rule, spectrum
 from radiometry.lights.point import map_blocks
-from radiometry.lights.polygon import _edge_term, plane_frame, to_frame
-from radiometry.vectors import as_vector, receivers
+from radiometry.lights.polygon import PLANE_ULPS, plane_frame, to_frame
+from radiometry.vectors import as_vector
 
 __all__ = ["DiskLight", "FAR_FIELD_RATIO", "CANCELLATION_LIMIT"]
 
@@ -249,12 +271,12 @@ class DiskLight:
         p = np.pi * self.area * faces * self._spectrum
         return float(p) if p.ndim == 0 else p
 
-    def irradiance(self, points: ArrayLike, normals: ArrayLike) -> FloatArray:
+    @receiver_rule(3, "DiskLight.irradiance")
+    def irradiance(self, p: FloatArray, n: FloatArray) -> FloatArray:
         """Irradiance [W m^-2] at points (N, 3) [m] with unit normals (N, 3); (N,) or (N, 3).
 
         Exactly 0 behind the receiver, in the disk's plane and on its non-emitting side.
         """
-        p, n, undefined = receivers(points, normals, dim=3, owner="DiskLight.irradiance")
 
         def chunk(pb: FloatArray, nb: FloatArray) -> FloatArray:
             # Height of the centre above each receiver's plane, from world coordinates.
@@ -271,18 +293,35 @@ class DiskLight:
                 p, n, self.center, self._frame, float(self.radius), self.sides,
                 (FAR_FIELD_RATIO * self.radius) ** 2, CANCELLATION_LIMIT,
                 CONTOUR_AMPLIFICATION_LIMIT, FAR_CONTOUR_LIMIT, SLIVER_RATIO, _RULES,
-                _THETA_ORDERS, _THETA_ALPHA_MAX, _THETA_RULES, _THETA_CAPS, _SEGMENT_RULES)
+                _THETA_ORDERS, _THETA_ALPHA_MAX, _THETA_RULES, _THETA_CAPS, _SEGMENT_RULES,
+                PLANE_ULPS)
             rows = np.flatnonzero(redo)
             if rows.size:
                 e[rows] = chunk(p[rows], n[rows])
-            return apply_spectrum(np.maximum(e, 0.0), self._spectrum, undefined)
+            return apply_spectrum(np.maximum(e, 0.0), self._spectrum)
 
         e = map_blocks(chunk, p, n, _CHUNK)
-        return apply_spectrum(e, self._spectrum, undefined)
+        return apply_spectrum(e, self._spectrum)
 
     def _horizon_gap(self, p: FloatArray, n: FloatArray) -> tuple[FloatArray, FloatArray]:
         """:func:`horizon_gap` for this disk [m]."""
         return horizon_gap(p, n, self.center, self._axis, float(self.radius))
+
+
+def terms_magnitude(light: DiskLight, p: FloatArray, n: FloatArray) -> FloatArray:
+    """Sum of the magnitudes of the terms whose sum is the irradiance for Le = 1 [W m^-2], (N,),
+    at float64 points p (N, 3) [m] with unit normals n (N, 3), from the numpy path: each term
+    carries a few ulps of rounding, so the irradiance is known to a few ulps of this however
+    much the terms cancel (the value itself where the quadrature's non-negative terms are
+    summed, 0 where nothing emits)."""
+    p = np.ascontiguousarray(p, dtype=np.float64)
+    n = np.ascontiguousarray(n, dtype=np.float64)
+    h0 = np.einsum("ij,ij->i", n, light.center - p)
+    mag = np.empty(p.shape[0])
+    _unit_irradiance(float(light.radius), light.sides, to_frame(p - light.center, light._frame),
+                     to_frame(n, light._frame), h0,
+                     lambda rows: light._horizon_gap(p[rows], n[rows]), mag)
+    return mag
 
 
 def _unit_double_double(v: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -353,22 +392,29 @@ def horizon_gap(p: FloatArray, n: FloatArray, center: FloatArray,
 def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
                      h0_world: FloatArray,
                      sliver_gap: Callable[[NDArray[np.intp]], tuple[FloatArray, FloatArray]]
-                     | None = None
+                     | None = None, magnitude: FloatArray | None = None
                      ) -> FloatArray:
     """Irradiance for Le = 1 in the disk's frame; pl, nloc of shape (3, N); shape (N,).
 
     ``h0_world`` is n·(c − p) from world coordinates, used by the far-field quadrature (a disk
     seen just above an exactly given horizon keeps its digits there); ``sliver_gap(rows)``, where
-    given, returns :func:`horizon_gap` (g, s_R) for those rows of the block.
+    given, returns :func:`horizon_gap` (g, s_R) for those rows of the block. ``magnitude``,
+    where given (N,), receives per receiver the sum of the magnitudes of the terms whose sum is
+    the result (0 where nothing emits; the value itself for the quadrature's sum of
+    non-negative terms): their rounding is at most a few ulps of it, which the cancellation of
+    the terms does not shrink.
     """
     px, py, pz = pl
     nx, ny, nz = nloc
+    # In the disk's plane (to the rounding of the receiver's height, as polygon.PLANE_ULPS)
+    # nothing emits towards the receiver: cos θe = 0 over the whole disk (module notes).
+    band = (np.abs(px) + np.abs(py) + np.abs(pz)) * (PLANE_ULPS * 2.0**-53)
     if sides == "front":
-        emits = pz > 0.0
+        emits = pz > band
     elif sides == "back":
-        emits = pz < 0.0
+        emits = pz < -band
     else:
-        emits = pz != 0.0
+        emits = np.abs(pz) > band
     # Mirror a back-side receiver through the disk's plane (an isometry that fixes the disk).
     flip = pz < 0.0
     nz = np.where(flip, -nz, nz)
@@ -386,6 +432,8 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
     phi0 = np.zeros(px.shape[0])              # azimuth of the receiver's tilt (where needed)
     alpha = np.full(px.shape[0], np.pi)       # half-angle of the arc above the horizon
     segment_tier = np.full(px.shape[0], -1)   # the segment's quadrature tier (nearer than 3R)
+    mag = np.zeros(px.shape[0]) if magnitude is None else magnitude
+    mag[:] = 0.0
 
     # Disk wholly above the receiver's plane: the vector form, on those receivers only.
     sel = np.flatnonzero(above)
@@ -394,6 +442,7 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
                                         nz[sel], rho2[sel], pz2[sel])
         bad = far[sel] & (np.abs(t1) + t2_terms > CANCELLATION_LIMIT * np.abs(t1 + t2))
         e[sel] = np.where(bad, 0.0, np.pi * (t1 + t2))
+        mag[sel] = np.pi * (np.abs(t1) + t2_terms)
         quad[sel] = bad
         bad_rows = sel[bad]
         phi0[bad_rows] = np.arctan2(ny[bad_rows], nx[bad_rows])
@@ -420,8 +469,8 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
         # √(pz² + (ρ ∓ R)²) needs no hypot.
         b = np.sqrt(pz2s + (rho - big_r) ** 2) * np.sqrt(pz2s + (rho + big_r) ** 2)
         a = pz2s + rho2[sel] + big_r * big_r
-        val, amplification = _segment_contour(big_r, pxs, pys, pzs, nx[sel], ny[sel], nz[sel],
-                                              rho, a, b, ph, al, h0s, s_rs)
+        val, amplification, mag[sel] = _segment_contour(
+            big_r, pxs, pys, pzs, nx[sel], ny[sel], nz[sel], rho, a, b, ph, al, h0s, s_rs)
         e[sel] = val
         # A segment with α <= π/2 lies inside the ball of radius R sin α about its chord's
         # midpoint; seen from the last _SEGMENT_TIERS ratio of those radii or more, a rule of
@@ -459,6 +508,7 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
             r = rows[order == j]
             e[r] = _segment_quadrature(big_r, px[r], py[r], pz[r], phi0[r], alpha[r],
                                        h0_world[r], s_r[r], cut[r], (*_THETA_RULES[j], xv, wv))
+    mag[sel] = np.abs(e[sel])
     return np.maximum(e, 0.0)
 
 
@@ -481,7 +531,9 @@ def _vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2):
     rho = np.sqrt(rho2)
     a = pz2 + rho2 + big_r * big_r
     b = np.sqrt(pz2 + (rho - big_r) ** 2) * np.sqrt(pz2 + (rho + big_r) ** 2)
-    c = pz2 + rho2 - big_r * big_r
+    # C = pz² + (ρ − R)(ρ + R) from the factors B is made of, so that |C| <= B (Cauchy–Schwarz)
+    # holds to rounding and F∥ <= 1 (ρ² − R² cancels to ~eps R² next to the rim, |C| ≫ B).
+    c = pz2 + (rho - big_r) * (rho + big_r)
     f_par = np.where(c > 0.0, 2.0 * big_r**2 * pz2 / (b * (b + np.abs(c))),
                      (b - c) / (2.0 * b))
     t1 = -nz * f_par
@@ -493,7 +545,8 @@ def _vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2):
 
 
 def _segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0, s_r):
-    """Irradiance (Le = 1) of the circular segment φ ∈ [φ0 − α, φ0 + α] by its contour."""
+    """Irradiance (Le = 1) of the circular segment φ ∈ [φ0 − α, φ0 + α] by its contour, the
+    factor by which the sum amplifies its terms' rounding and half their magnitudes' sum."""
     k = 2.0 * big_r * rho
     on_axis = rho == 0.0
     cos_psi = np.divide(px, rho, out=np.ones_like(rho), where=~on_axis)
@@ -539,30 +592,42 @@ def _segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0, 
     gx, gy = nx * pz - nz * px, ny * pz - nz * py
     g_r = gx * cos_psi + gy * sin_psi
     g_t = -gx * sin_psi + gy * cos_psi
-    # Near the rim (k ≥ A/2) the integrand peaks where the arc passes closest, and n_z R² ∫1/D
-    # and R g_r ∫cos θ/D nearly cancel; there use cos θ = 1 − (1 − cos θ) with
+    # Near the rim the integrand peaks where the arc passes closest, and n_z R² ∫1/D and
+    # R g_r ∫cos θ/D nearly cancel; there cos θ = 1 − (1 − cos θ) with
     # ∫(1 − cos θ)/D = (Δ − (A − k)∫1/D)/k and the exact small coefficient
-    # n_z R² + R g_r = R (n_z (R − ρ) + n_ρ pz).
+    # n_z R² + R g_r = R (n_z (R − ρ) + n_ρ pz) is better; elsewhere (even at k >= A/2, e.g.
+    # ρ = 2.5 R next to the plane) its two terms can cancel by 10^3 instead. Each receiver takes
+    # the form whose terms cancel less (the smaller sum of their magnitudes).
     n_rho = nx * cos_psi + ny * sin_psi
     c0 = big_r * (nz * (big_r - rho) + n_rho * pz)
     k_safe = np.where(k > 0.0, k, 1.0)
-    rim_form = c0 * j_arc - big_r * g_r * (2.0 * alpha - amk * j_arc) / k_safe
-    axis_form = nz * big_r**2 * j_arc + big_r * g_r * k_cos
-    arc = np.where(2.0 * k >= a, rim_form, axis_form) + big_r * g_t * k_sin
+    rim_1, rim_2 = c0 * j_arc, -big_r * g_r * (2.0 * alpha - amk * j_arc) / k_safe
+    axis_1, axis_2 = nz * big_r**2 * j_arc, big_r * g_r * k_cos
+    rim_size = np.where(k > 0.0, np.abs(rim_1) + np.abs(rim_2), np.inf)   # k = 0: no rim form
+    axis_size = np.abs(axis_1) + np.abs(axis_2)
+    use_rim = rim_size < axis_size
+    sin_term = big_r * g_t * k_sin
+    arc = np.where(use_rim, rim_1 + rim_2, axis_1 + axis_2) + sin_term
+    arc_size = np.where(use_rim, rim_size, axis_size) + np.abs(sin_term)
     # Chord from the arc's end back to its start, as a straight edge of the plane z = 0.
     xa, ya = big_r * np.cos(phi0 + alpha) - px, big_r * np.sin(phi0 + alpha) - py
     xb, yb = big_r * np.cos(phi0 - alpha) - px, big_r * np.sin(phi0 - alpha) - py
     # The chord and the receiver both lie in the receiver's plane, so a × b is parallel to n:
-    # its term β n·unit(a × b) is exactly −β (the receiver sits at pz/s above the chord's line
-    # within that plane, s = |(nx, ny)|), and |a × b| = |b − a| pz/s = 2R sin α pz/s. Formed
-    # from its components instead (x_a y_b − y_a x_b cancels to ~pz R), the unit factor is
-    # rounding noise for a receiver close to the disk's plane.
-    chord = -np.arctan2(2.0 * big_r * sin_a * pz / np.hypot(nx, ny), xa * xb + ya * yb + pz * pz)
+    # its term β n·unit(a × b) is exactly −β|n| (the receiver sits at pz|n|/s from the chord's
+    # line, s = |(nx, ny)|), and |a × b| = |b − a| pz|n|/s = 2R sin α pz|n|/s. Formed from its
+    # components instead (x_a y_b − y_a x_b cancels to ~pz R), the unit factor is rounding noise
+    # for a receiver close to the disk's plane. |n| as given, not 1: the arc is linear in n, and
+    # a normal 1 ± ε long would leave ~ε of the chord uncancelled (ε/s in the distance).
+    s = np.hypot(nx, ny)
+    norm = np.sqrt(s * s + nz * nz)
+    chord = -norm * np.arctan2(2.0 * big_r * sin_a * pz * norm / s, xa * xb + ya * yb + pz * pz)
     total = arc + chord
-    # How much the sum's rounding is amplified by the cancellation of its two parts.
-    amplification = np.divide(np.abs(arc) + np.abs(chord), np.abs(total),
-                              out=np.full_like(total, np.inf), where=total != 0.0)
-    return -0.5 * total, amplification
+    # How much the sum's rounding is amplified by the cancellation of its terms (the arc's
+    # three and the chord).
+    size = arc_size + np.abs(chord)
+    amplification = np.divide(size, np.abs(total), out=np.full_like(total, np.inf),
+                              where=total != 0.0)
+    return -0.5 * total, amplification, 0.5 * size
 
 
 def _segment_quadrature(big_r, px, py, pz, phi0, alpha, h0, s_r, cut, rule):
