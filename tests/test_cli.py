@@ -577,3 +577,25 @@ def test_thin_strip_model_error_is_the_one_the_explain_text_states():
     assert np.max(np.abs(rel)) < 1.1e-4  # -1.054e-4 at y = ±2.4 m (0 near ±0.9 m, -7.8e-5 at ±4)
     estimate = THIN_STRIP_COEFFICIENT * (w / h) ** 2
     assert 0.5 * np.max(np.abs(rel)) < estimate < 2.0 * np.max(np.abs(rel))
+
+
+# --- the documentation of the command line is complete ------------------------------------
+
+def test_docs_cli_lists_every_command_option_and_exit_status():
+    import argparse
+
+    from radiometry.cli import EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, build_parser
+
+    text = (ROOT / "docs" / "cli.md").read_text()
+    parser = build_parser()
+    (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    for name, command in sub.choices.items():
+        assert f"radiometry {name}" in text, name
+        if name in ("solve", "bench"):
+            for action in command._actions:
+                for option in action.option_strings:
+                    if option not in ("-h", "--help"):
+                        assert f"`{option}" in text or f"{option} " in text, (name, option)
+    for status in (0, 1, 2, EXIT_INTERRUPTED, EXIT_BROKEN_PIPE):
+        assert f"\n| {status} |" in text, status
+    assert "--at @FILE" in text and "--at -1,0.5" in text and "--at @-" in text
