@@ -421,3 +421,30 @@ def test_unit_of_a_vector_with_1e308_components_does_not_overflow():
     # 1/√2 to 1 ulp (the division by the hypot of two equal numbers).
     np.testing.assert_allclose(u, [math.sqrt(0.5), math.sqrt(0.5), 0.0], rtol=2.3e-16, atol=0)
     np.testing.assert_allclose(length, [math.sqrt(2.0) * 1e308, 5e-324], rtol=2.3e-16)
+
+
+@pytest.mark.parametrize(("build", "message"), [
+    (lambda: StripLight((0.0, 1.0), (1e300, 1.0)),
+     "StripLight.end coordinates must be within ±1e+50 m"),
+    (lambda: StripLight((-1e308, 1.0), (1e308, 1.0)),
+     "StripLight.start coordinates must be within ±1e+50 m"),
+    (lambda: StripLight.from_center((2.0, 1.5), 1e300, 30.0),
+     "StripLight.length must be at most 2e+50 m"),
+], ids=["end-1e300", "ends-1e308", "length-1e300"])
+def test_strip_light_with_coordinates_beyond_float64_is_refused_by_name(build, message):
+    # Was NaN, or a wrong finite number (0.70 for 2.27), with overflow RuntimeWarnings.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="^" + message.replace("+", r"\+")):
+            build()
+
+
+def test_strip_light_at_the_coordinate_limit_is_still_exact():
+    # A half-infinite strip from (0, 1) to (1e50, 1) seen from (0.5, 0) facing up: the
+    # 2D formula (π Le / 2)(sin φ2 − sin φ1) with sin φ1 = −0.5/√1.25 and sin φ2 = 1 − O(1e-100).
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        e = StripLight((0.0, 1.0), (1e50, 1.0)).irradiance([[0.5, 0.0]], [[0.0, 1.0]])
+    expected = 0.5 * math.pi * (1.0 + 0.5 / math.sqrt(1.25))
+    # 8 ulps: the closed form and the reference each round a handful of operations.
+    np.testing.assert_allclose(e, [expected], rtol=8 * 2.0**-53)

@@ -48,6 +48,11 @@ FloatArray = NDArray[np.float64]
 #: interpreter lock held, stays small beside the work when two threads share the blocks (65536
 #: measured best, against 8192–262144).
 _BLOCK = 65536
+#: Largest |coordinate| [m] of an endpoint. The closed form multiplies two lengths
+#: (|a|² |b|² from about 1e77 m overflows float64): beyond this a strip is refused by name rather
+#: than answered with NaN or a wrong number and overflow warnings. The problem loader's own limit
+#: (radiometry.problem.MAX_LENGTH) is the same.
+MAX_COORDINATE = 1e50
 
 
 @dataclass(frozen=True)
@@ -89,6 +94,11 @@ class StripLight:
     def __post_init__(self) -> None:
         a = as_vector(self.start, 2, "StripLight", "start")
         b = as_vector(self.end, 2, "StripLight", "end")
+        for name, v in (("start", a), ("end", b)):
+            if np.any(np.abs(v) > MAX_COORDINATE):
+                raise ValueError(f"StripLight.{name} coordinates must be within "
+                                 f"±{MAX_COORDINATE:g} m (beyond that the closed form overflows "
+                                 f"float64), got {v.tolist()}")
         if not norm(b - a) > 0.0:
             raise ValueError(f"StripLight has zero length: start = end = {a.tolist()}")
         object.__setattr__(self, "start", a)
@@ -104,6 +114,9 @@ class StripLight:
         """Strip of ``length`` [m] centred at ``center`` [m], tilted by ``tilt_deg`` [°] from +x."""
         c = as_vector(center, 2, "StripLight", "center")
         half = positive(length, "StripLight", "length") / 2.0
+        if half > MAX_COORDINATE:
+            raise ValueError(f"StripLight.length must be at most {2 * MAX_COORDINATE:g} m "
+                             f"(beyond that the closed form overflows float64), got {length!r}")
         t = np.deg2rad(float(tilt_deg))
         if not np.isfinite(t):
             raise ValueError(f"StripLight.tilt_deg must be finite, got {tilt_deg!r}")
