@@ -351,8 +351,10 @@ RENDER_PATH = ROOT / "problems" / "render-point-plane.toml"
     (["solve", str(RENDER_PATH)], "a render scene", f"radiometry render {RENDER_PATH} -o"),
     (["validate", str(RENDER_PATH), "--renderer", "mitsuba"], "a render scene",
      f"radiometry validate {RENDER_PATH}`"),
+    (["export", str(RENDER_PATH), "--to", "mitsuba", "--out", "OUT"], "a render scene",
+     f"radiometry render {RENDER_PATH} -o"),
 ], ids=["render-problem", "validate-problem", "validate-raster-problem", "solve-render-scene",
-        "validate-mitsuba-render-scene"])
+        "validate-mitsuba-render-scene", "export-render-scene"])
 def test_cli_a_file_of_the_other_kind_says_which_it_is_and_how_to_run_it(tmp_path, capsys,
                                                                           monkeypatch, argv,
                                                                           kind, how):
@@ -366,7 +368,7 @@ def test_cli_a_file_of_the_other_kind_says_which_it_is_and_how_to_run_it(tmp_pat
     assert err.startswith(f"radiometry: error: {argv[1]}: this is {kind} "), err
     assert how in err, err
     assert "unknown key" not in err
-    assert not (tmp_path / "OUT.png").exists()
+    assert not (tmp_path / "OUT.png").exists() and not (tmp_path / "OUT").exists()
 
 
 # --- --at: @FILE, @- (stdin), many values, empty items, negative values -------------------
