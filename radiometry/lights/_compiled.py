@@ -86,6 +86,18 @@ def _edge_term(ax, ay, bx, by, ex, ey, pz, nx, ny, nz):  # pragma: no cover - co
     return beta * ((pz * (nx * ey - ny * ex) + nz * cz) / cn)
 
 
+def _edge_term_size(ax, ay, bx, by, ex, ey, pz, nx, ny, nz):  # pragma: no cover - compiled
+    """(term, rounding magnitude) of the edge a → b; as polygon._edge_term (same order)."""
+    cz = ax * by - ay * bx
+    cn = math.sqrt(pz * pz * (ex * ex + ey * ey) + cz * cz)
+    if not cn > 0.0:
+        return 0.0, 0.0
+    beta = math.atan2(cn, ax * bx + ay * by + pz * pz)
+    scale = beta / cn
+    parts = abs(pz) * (abs(nx * ey) + abs(ny * ex)) + abs(nz) * (abs(ax * by) + abs(ay * bx))
+    return scale * (pz * (nx * ey - ny * ex) + nz * cz), scale * parts
+
+
 def _local(p, n, k, origin, frame):  # pragma: no cover - compiled
     """Receiver k's point relative to ``origin`` and its normal in the light's frame, as
     polygon.to_frame (same products, same order)."""
@@ -114,8 +126,9 @@ def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, off_pla
                      plane_ulps, e, amp, far):  # pragma: no cover - compiled
     """For every receiver: e = (−½ or ½)·contour sum (0 where nothing emits towards it, in the
     light's plane included: |pz| <= off_plane + plane_ulps·2^-53·(|px| + |py| + |pz|), as
-    polygon._Loop.in_plane_band), the sum's amplification of its terms' rounding (0 where
-    nothing emits), and whether it is farther than the far-field radius (far2 its square)."""
+    polygon._Loop.in_plane_band), the sum's amplification of its terms' rounding (their
+    rounding magnitudes, as polygon._edge_term; 0 where nothing emits), and whether it is
+    farther than the far-field radius (far2 its square)."""
     m = vx.size
     for k in numba.prange(p.shape[0]):
         px, py, pz, nx, ny, nz = _local(p, n, k, centroid, frame)
@@ -138,10 +151,10 @@ def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, off_pla
         if hmin >= 0.0:
             for i in range(m):
                 j = (i + 1) % m
-                t = _edge_term(vx[i] - px, vy[i] - py, vx[j] - px, vy[j] - py,
-                               vx[j] - vx[i], vy[j] - vy[i], pz, nx, ny, nz)
+                t, size = _edge_term_size(vx[i] - px, vy[i] - py, vx[j] - px, vy[j] - py,
+                                          vx[j] - vx[i], vy[j] - vy[i], pz, nx, ny, nz)
                 total += t
-                mag += abs(t)
+                mag += size
         else:
             pend_x = pend_y = first_x = first_y = 0.0
             pending = orphan = False
@@ -158,9 +171,9 @@ def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, off_pla
                 xy = ay + tt * (by - ay)
                 sx, sy = (ax, ay) if ina else (xx, xy)
                 tx, ty = (bx, by) if inb else (xx, xy)
-                term = _edge_term(sx, sy, tx, ty, tx - sx, ty - sy, pz, nx, ny, nz)
+                term, size = _edge_term_size(sx, sy, tx, ty, tx - sx, ty - sy, pz, nx, ny, nz)
                 total += term
-                mag += abs(term)
+                mag += size
                 exit_ = cross and ina
                 entry = cross and inb
                 if convex:
@@ -171,10 +184,10 @@ def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, off_pla
                     continue
                 close = entry and pending
                 if close:
-                    term = _edge_term(pend_x, pend_y, xx, xy, xx - pend_x, xy - pend_y,
-                                      pz, nx, ny, nz)
+                    term, size = _edge_term_size(pend_x, pend_y, xx, xy, xx - pend_x,
+                                                 xy - pend_y, pz, nx, ny, nz)
                     total += term
-                    mag += abs(term)
+                    mag += size
                 if entry and not pending and not orphan:
                     first_x, first_y = xx, xy
                     orphan = True
@@ -182,10 +195,10 @@ def _polygon_contour(p, n, vx, vy, frame, centroid, sides, convex, far2, off_pla
                 if exit_:
                     pend_x, pend_y = xx, xy
             if convex or (pending and orphan):
-                term = _edge_term(pend_x, pend_y, first_x, first_y, first_x - pend_x,
-                                  first_y - pend_y, pz, nx, ny, nz)
+                term, size = _edge_term_size(pend_x, pend_y, first_x, first_y,
+                                             first_x - pend_x, first_y - pend_y, pz, nx, ny, nz)
                 total += term
-                mag += abs(term)
+                mag += size
         e[k] = (-0.5 if pz > 0.0 else 0.5) * total
         amp[k] = mag / abs(total) if total != 0.0 else math.inf
         far[k] = px * px + py * py + pz * pz >= far2
@@ -422,6 +435,7 @@ _KERNELS = (
     ("_split", _INLINE),
     ("_two_product", _INLINE),
     ("_edge_term", _INLINE),
+    ("_edge_term_size", _INLINE),
     ("_local", _INLINE),
     ("_emits", _INLINE),
     ("_polygon_contour", _PARALLEL),

@@ -19,7 +19,10 @@ polygon, convex or not.
 Far field. Each edge term is of order ℓ/r (ℓ the size of the polygon, r its distance) while their
 sum is of order (ℓ/r)², so the contour sum loses about log10(r/ℓ) digits; the same happens to a
 small piece left above the receiver's horizon by clipping (a sliver). The sum's amplification of
-its terms' rounding, Σ|terms| / |Σ terms|, is measured for every receiver; where it exceeds
+its terms' rounding, Σ|terms| / |Σ terms|, is measured for every receiver, each term counted by
+the magnitudes of the parts of its n·(d_i × d_{i+1}) (a receiver facing a far light has terms
+of one sign, each of order (ℓ/r)² but formed from parts of order ℓ/r and 1: the loss is inside
+the terms, not between them); where it exceeds
 ``FAR_AMPLIFICATION_LIMIT`` (≈ 1 digit) for a receiver farther than K = ``FAR_FIELD_RATIO``
 circumradii from the centroid, or ``AMPLIFICATION_LIMIT`` (≈ 2 digits) for a clipped piece K
 times smaller than its distance, the
@@ -528,8 +531,11 @@ class _Loop:
             qx, qy = _cols(qx, keep), _cols(qy, keep)
             val, mag, ok = _near_plane_contour(qx, qy, pz[rest], nx[rest], ny[rest],
                                                nz[rest])
-            # Keep whichever form has the smaller sum of magnitudes (rounding estimate).
-            better = ok & (mag < amp[rest] * np.abs(e[rest] / half[rest]))
+            # Keep whichever form has the smaller sum of magnitudes (rounding estimate); a
+            # contour sum of exactly 0 (amplification inf) has lost everything.
+            lost = np.isinf(amp[rest])
+            contour_mag = amp[rest] * np.abs(np.where(lost, 1.0, e[rest] / half[rest]))
+            better = ok & (lost | (mag < contour_mag))
             e[rest] = np.where(better, half[rest] * val, e[rest])
 
     def _quadrature(self, p: FloatArray, n: FloatArray, far: FloatArray) -> FloatArray:
@@ -595,7 +601,8 @@ class _Loop:
         return out
 
     def _contour(self, ax, ay, pz, nx, ny, nz):
-        """Σ_i β_i n·unit(d_i × d_{i+1}) for the unclipped loop and Σ_i |terms|, shape (N,)."""
+        """Σ_i β_i n·unit(d_i × d_{i+1}) for the unclipped loop and the terms' rounding
+        magnitudes summed (see :func:`_edge_term`), shape (N,)."""
         m = self.m
         pz2 = pz * pz
         total = np.zeros(pz.shape[0])
@@ -603,14 +610,14 @@ class _Loop:
         for i in range(m):
             j = (i + 1) % m
             ex, ey = self.vx[j] - self.vx[i], self.vy[j] - self.vy[i]
-            term = _edge_term(ax[i], ay[i], ax[j], ay[j], ex, ey, ex * ex + ey * ey,
-                              pz, pz2, nx, ny, nz)
+            term, size = _edge_term(ax[i], ay[i], ax[j], ay[j], ex, ey, ex * ex + ey * ey,
+                                    pz, pz2, nx, ny, nz)
             total += term
-            mag += np.abs(term)
+            mag += size
         return total, mag
 
     def _clipped_contour(self, ax, ay, h, pz, nx, ny, nz):
-        """Contour sum of the loop clipped to h >= 0, and Σ |terms|.
+        """Contour sum of the loop clipped to h >= 0, and the terms' rounding magnitudes summed.
 
         Every edge is clipped to its part above the horizon (an edge wholly below becomes a
         point and adds 0); each exit crossing X is joined to the next entry crossing Y by the
@@ -637,9 +644,10 @@ class _Loop:
             sx, sy = np.where(ina, ax[i], xx), np.where(ina, ay[i], xy)
             tx, ty = np.where(inb, ax[j], xx), np.where(inb, ay[j], xy)
             ex, ey = tx - sx, ty - sy
-            term = _edge_term(sx, sy, tx, ty, ex, ey, ex * ex + ey * ey, pz, pz2, nx, ny, nz)
+            term, size = _edge_term(sx, sy, tx, ty, ex, ey, ex * ex + ey * ey, pz, pz2, nx, ny,
+                                    nz)
             total += term
-            mag += np.abs(term)
+            mag += size
             exit_, entry = cross & ina, cross & inb
             if self.convex:
                 # One exit and one entry: the chord is closed after the loop.
@@ -648,9 +656,9 @@ class _Loop:
                 continue
             close = entry & pending
             if np.any(close):
-                term = np.where(close, _chord_term(pend_x, pend_y, xx, xy, pz, nx, ny, nz), 0.0)
-                total += term
-                mag += np.abs(term)
+                term, size = _chord_term(pend_x, pend_y, xx, xy, pz, nx, ny, nz)
+                total += np.where(close, term, 0.0)
+                mag += np.where(close, size, 0.0)
             new_orphan = entry & ~pending & ~orphan
             first_x = np.where(new_orphan, xx, first_x)
             first_y = np.where(new_orphan, xy, first_y)
@@ -658,16 +666,16 @@ class _Loop:
             pending = (pending & ~close) | exit_
             pend_x, pend_y = np.where(exit_, xx, pend_x), np.where(exit_, xy, pend_y)
         if self.convex:
-            term = _chord_term(pend_x, pend_y, first_x, first_y, pz, nx, ny, nz)
+            term, size = _chord_term(pend_x, pend_y, first_x, first_y, pz, nx, ny, nz)
         else:
             # The last exit of the loop closes with the entry met before the first exit.
             closing = pending & orphan
-            term = np.zeros(nrec)
+            term = size = np.zeros(nrec)
             if np.any(closing):
-                term = np.where(closing, _chord_term(pend_x, pend_y, first_x, first_y, pz,
-                                                     nx, ny, nz), 0.0)
+                term, size = _chord_term(pend_x, pend_y, first_x, first_y, pz, nx, ny, nz)
+                term, size = np.where(closing, term, 0.0), np.where(closing, size, 0.0)
         total += term
-        mag += np.abs(term)
+        mag += size
         return total, mag
 
 
@@ -688,12 +696,13 @@ def _cols(a: FloatArray, idx: NDArray[np.intp]) -> FloatArray:
 
 
 def _amplification(total: FloatArray, mag: FloatArray) -> FloatArray:
-    """Σ|terms| / |Σ terms|: how much the contour sum amplifies its terms' rounding."""
+    """Σ rounding magnitudes / |Σ terms|: how much the contour sum amplifies rounding."""
     return np.divide(mag, np.abs(total), out=np.full_like(mag, np.inf), where=total != 0.0)
 
 
 def _edge_term(ax, ay, bx, by, ex, ey, e2, pz, pz2, nx, ny, nz):
-    """β n·unit(a × b) for the edge a → b of the light's plane z = 0 seen from (0, 0, pz).
+    """β n·unit(a × b) for the edge a → b of the light's plane z = 0 seen from (0, 0, pz), and
+    the magnitude its rounding is relative to (β/|c| × Σ |parts of n·c|, ≥ |term|).
 
     a = (ax, ay, −pz), b = (bx, by, −pz) [m] relative to the receiver, e = b − a. With
     c = a × b = (pz e_y, −pz e_x, ax by − ay bx): n·c = pz (nx e_y − ny e_x) + nz c_z,
@@ -704,11 +713,19 @@ def _edge_term(ax, ay, bx, by, ex, ey, e2, pz, pz2, nx, ny, nz):
     cn = np.sqrt(pz2 * e2 + cz * cz)
     beta = np.arctan2(cn, ax * bx + ay * by + pz2)
     proj = pz * (nx * ey - ny * ex) + nz * cz
-    return beta * np.divide(proj, cn, out=np.zeros_like(cn), where=cn > 0.0)
+    scale = np.divide(beta, cn, out=np.zeros_like(cn), where=cn > 0.0)
+    # The rounding of n·c is that of its parts, not of its value: for a receiver facing a far
+    # light, n·c ~ ℓ² while pz (nx e_y − ny e_x) and nz c_z (itself ax by − ay bx, of order
+    # r²) are of order r ℓ and r², so the term alone can lose log10(r²/ℓ²) digits while every
+    # term has the same sign. Σ of these magnitudes over Σ terms is the sum's amplification.
+    parts = np.abs(pz) * (np.abs(nx * ey) + np.abs(ny * ex))
+    parts += np.abs(nz) * (np.abs(ax * by) + np.abs(ay * bx))
+    return scale * proj, scale * parts
 
 
 def _chord_term(xx, xy, yx, yy, pz, nx, ny, nz):
-    """Term of a chord X → Y of the receiver's horizon (both in the plane z = 0)."""
+    """Term of a chord X → Y of the receiver's horizon (both in the plane z = 0), and its
+    rounding magnitude (see :func:`_edge_term`)."""
     ex, ey = yx - xx, yy - xy
     return _edge_term(xx, xy, yx, yy, ex, ey, ex * ex + ey * ey, pz, pz * pz, nx, ny, nz)
 
