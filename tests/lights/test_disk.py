@@ -6,10 +6,13 @@ each ray, the radial integral by its antiderivative, the angular one by tanh-sin
 tests/data/disk_sliver_reference.json (the same integral, tests/data/
 generate_disk_sliver_reference.py) for receivers whose horizon leaves a thin segment of the disk,
 and tests/data/disk_far_reference.json (generate_disk_far_reference.py) at the lower end of each
-far-field quadrature tier.
+far-field quadrature tier; tests/data/disk_rim_reference.json (generate_disk_rim_reference.py)
+and disk_walk_reference.json (generate_disk_walk_reference.py) on, next to and across the rim and
+the disk's plane, each with its sensitivity to one rounding of the frame change.
 """
 
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +22,7 @@ from hypothesis import strategies as st
 
 import radiometry.lights.disk as disk_module
 from radiometry.lights.disk import FAR_FIELD_RATIO, DiskLight
+from radiometry.vectors import unit
 from tests.lights.test_polygon import plane_integral, rotation
 
 DATA = Path(__file__).parent.parent / "data"
@@ -236,3 +240,180 @@ def test_disk_light_is_symmetric_under_reflection_through_a_diameter(px, h, t1, 
     pm, nm = p * [1, -1, 1], n * [1, -1, 1]
     assert d.irradiance(pm, nm)[0] == pytest.approx(d.irradiance(p, n)[0], rel=1e-12,
                                                     abs=1e-300)
+
+
+# --------------------------------------------------------------------------------------------
+# On and next to the rim, in and near the disk's plane (tests/data/disk_rim_reference.json and
+# disk_walk_reference.json: generate_disk_rim_reference.py, generate_disk_walk_reference.py).
+
+ULP = 2.0**-53
+RIM = json.loads((DATA / "disk_rim_reference.json").read_text())
+DEFECTS = [c for c in RIM if c["label"].startswith("defect-")]
+WALK = json.loads((DATA / "disk_walk_reference.json").read_text())
+#: A path's error bound against the exact integral of its inputs, in ulps of the sum of its
+#: terms' magnitudes (disk.terms_magnitude; derived in tests/lights/test_disk_compiled.py).
+OWN_ULPS = 64.0
+#: Truncation of the near segments' quadrature tiers (disk module notes: <= 1e-14) [1].
+QUADRATURE_RTOL = 1e-14
+#: Above the bound π Le a correct value may carry the rounding of its own evaluation and of a
+#: unit normal 1 + 2 ulps long [ulps of the bound], as radiometry.bench.adversarial.
+BOUND_ULPS = 8.0
+
+
+def _set_path(monkeypatch, path):
+    monkeypatch.setattr(disk_module._compiled, "MIN_RECEIVERS", 1 if path == "compiled" else 10**18)
+
+
+def _assert_matches_reference(light, case, got):
+    # Within the rounding its inputs allow (4 × the integral's change for one rounding of the
+    # frame change, from the reference), the terms' own rounding and the quadrature's
+    # truncation; in the disk's plane (to the rounding of the receiver's height) exactly 0.
+    radiance = case.get("radiance", 1.0)
+    assert np.isfinite(got) and 0.0 <= got <= np.pi * radiance * (1.0 + BOUND_ULPS * 2 * ULP)
+    if case["in_plane"]:
+        assert got == 0.0
+        return
+    ref = radiance * case["expected"]
+    mag = radiance * disk_module.terms_magnitude(light, np.array([case["p"]]),
+                                                 np.array([case["n"]]))[0]
+    tol = (4.0 * case["sensitivity"] + QUADRATURE_RTOL) * ref + OWN_ULPS * ULP * mag
+    assert abs(got - ref) <= tol, (got, ref, tol)
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_disk_rim_repro_is_finite_within_the_bound_and_right(monkeypatch, path):
+    # 2.3e-12 R inside the rim of a tilted disk and 4e-13 above its plane: was NaN
+    # (log1p(x) with x < −1 from rounding, on the compiled path; 0/0 in the chord's unit factor).
+    _set_path(monkeypatch, path)
+    case = next(c for c in DEFECTS if "repro" in c["label"])
+    light = DiskLight([.3, -.2, 1], unit([.2, .1, -1]), .4, radiance=2)
+    got = light.irradiance([0.14987062062226505, -0.5647449386506097, 0.9334996302589816],
+                           unit([0.8187546182257607, 0.5617647272180291, 0.11858021077583857]))
+    _assert_matches_reference(light, case | {"radiance": 2.0}, got[0])
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+@pytest.mark.parametrize("case", DEFECTS, ids=[c["label"] for c in DEFECTS])
+def test_adversarial_rim_receivers_match_the_references(monkeypatch, case, path):
+    # Receivers at which DiskLight gave NaN, inf or up to 2.5 π Le (rims, touching them at
+    # 0 … 1e-3 R, scales 1e-6 … 1e6, own / rotated / shifted frames, float32 copies).
+    _set_path(monkeypatch, path)
+    light = _light(case)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        got = light.irradiance(np.array([case["p"]]), np.array([case["n"]]))[0]
+    _assert_matches_reference(light, case, got)
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_disk_has_no_spurious_jump_next_to_its_rim(monkeypatch, path):
+    # Steps of 1e-13 and 1e-12 through the repro's receiver, across the rim and up from the
+    # plane: each value within the rounding its inputs allow of the reference (it does not jump
+    # to 0 unless the receiver leaves the emitting side).
+    _set_path(monkeypatch, path)
+    light = _light(WALK[0])
+    p = np.array([c["p"] for c in WALK])
+    n = np.array([c["n"] for c in WALK])
+    got = light.irradiance(p, n)
+    for case, value in zip(WALK, got, strict=True):
+        _assert_matches_reference(light, case, value)
+
+
+def _light(case):
+    return DiskLight(case["center"], case["normal"], case["radius"],
+                     radiance=case.get("radiance", 1.0), sides=case["sides"])
+
+
+def _rim_sample(rng, radius, m):
+    """Receivers of a disk of ``radius`` in z = 0 (normal +z), m of each family: in its plane
+    (inside, outside, exactly on the rim), touching the rim at 0 … 1e-3 R in five directions,
+    grazing normals nearly at right angles to the direction to the centre."""
+    phi = rng.uniform(0.0, 2.0 * np.pi, m)
+    out = np.stack([np.cos(phi), np.sin(phi), np.zeros(m)], 1)
+    rho = np.concatenate([rng.uniform(0.0, 2.5, m - m // 3), np.ones(m // 3)])
+    plane = radius * rho[:, None] * out
+    off = radius * 10.0 ** rng.uniform(-16.0, -3.0, m)
+    off[: m // 10] = 0.0
+    d = rng.normal(size=(m, 3))
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    pick = rng.integers(0, 5, m)
+    d[pick == 0], d[pick == 1] = out[pick == 0], -out[pick == 1]
+    d[pick == 2], d[pick == 3] = [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]
+    touching = radius * out + off[:, None] * d
+    p = np.concatenate([plane, touching, touching])
+    towards = rng.uniform(-radius, radius, (3 * m, 3)) * [1.0, 1.0, 0.0] - p
+    n = towards + 0.3 * np.linalg.norm(towards, axis=1)[:, None] * rng.normal(size=(3 * m, 3))
+    # Grazing: at right angles to the direction to the centre, to within 1e-12 … 1e-2 rad.
+    g = slice(2 * m, 3 * m)
+    side = np.cross(p[g], rng.normal(size=(m, 3)))
+    n[g] = side / np.linalg.norm(side, axis=1)[:, None] \
+        + 10.0 ** rng.uniform(-12.0, -2.0, m)[:, None] * rng.normal(size=(m, 3))
+    return p, n / np.linalg.norm(n, axis=1)[:, None]
+
+
+def _rim_receivers():
+    """(light, points, normals) over scales 1e-6, 1, 1e6, the disk's own frame, a rotated and a
+    rotated and shifted one (where the placements are the nearest floats), and every side."""
+    rng = np.random.default_rng(2027)
+    for scale in (1e-6, 1.0, 1e6):
+        for frame in ("own", "rotated", "shifted"):
+            rot = np.eye(3) if frame == "own" else rotation(*rng.uniform(0.0, 2 * np.pi, 3))
+            shift = scale * rng.normal(size=3) * 3.0 if frame == "shifted" else np.zeros(3)
+            for sides in ("front", "back", "both"):
+                p, n = _rim_sample(rng, scale, 60)
+                light = DiskLight(shift, rot @ [0.0, 0.0, 1.0], scale, radiance=1.0,
+                                  sides=sides)
+                n = n @ rot.T
+                yield light, p @ rot.T + shift, n / np.linalg.norm(n, axis=1)[:, None]
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_rim_receivers_are_finite_non_negative_and_within_pi_le(monkeypatch, path):
+    # ~4900 receivers: no NaN, inf, negative value, value above π Le or RuntimeWarning.
+    _set_path(monkeypatch, path)
+    count = 0
+    for light, p, n in _rim_receivers():
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            e = light.irradiance(p, n)
+        assert np.all(np.isfinite(e)), (light, p[~np.isfinite(e)][:3])
+        assert np.all(e >= 0.0)
+        above = e > np.pi * (1.0 + BOUND_ULPS * 2 * ULP)
+        assert not np.any(above), (light, p[above][:3], n[above][:3], e[above][:3])
+        count += e.size
+    assert count > 4500
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_rim_receivers_give_the_same_values_in_every_layout(monkeypatch, path):
+    # The same float64 receivers as a list, a C array, every other row of a larger array, a
+    # Fortran-ordered array and columns of one (N, 6) array: the receiver rule makes them
+    # contiguous rows, so the values are the same bits (one path, one input).
+    _set_path(monkeypatch, path)
+    for light, p, n in _rim_receivers():
+        ref = light.irradiance(p, n)
+        big_p, big_n = np.zeros((2 * len(p), 3)), np.zeros((2 * len(p), 3))
+        big_p[::2], big_n[::2] = p, n
+        both = np.concatenate([p, n], axis=1)
+        for pp, nn in ((p.tolist(), n.tolist()), (big_p[::2], big_n[::2]),
+                       (np.asfortranarray(p), np.asfortranarray(n)), (both[:, :3], both[:, 3:])):
+            np.testing.assert_array_equal(light.irradiance(pp, nn), ref)
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_receivers_on_the_rim_of_a_tilted_disk_are_in_its_plane(monkeypatch, path):
+    # The nearest floats to points of the rim of a rotated disk (each coordinate within half an
+    # ulp of R, so the height within ~2 ulps of R, inside the band of 8 ulps of |p − c|₁): in
+    # the plane to the rounding of the height, so 0 (the polygon's convention,
+    # polygon.PLANE_ULPS), whichever way the rounding put them; were NaN or up to 2.5 π Le.
+    _set_path(monkeypatch, path)
+    rng = np.random.default_rng(3)
+    phi = rng.uniform(0.0, 2.0 * np.pi, 400)
+    for scale in (1e-6, 1.0, 1e6):
+        rot = rotation(*rng.uniform(0.0, 2 * np.pi, 3))
+        on_rim = scale * np.stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)], 1)
+        p = on_rim @ rot.T
+        n = rng.normal(size=p.shape)
+        n /= np.linalg.norm(n, axis=1)[:, None]
+        light = DiskLight([0.0, 0.0, 0.0], rot @ [0.0, 0.0, 1.0], scale, sides="both")
+        np.testing.assert_array_equal(light.irradiance(p, n), 0.0)

@@ -1,4 +1,4 @@
-"""The compiled closed forms of polygon, rectangle and disk lights (the ``fast`` extra)
+"""The compiled closed forms of polygon and rectangle lights (the ``fast`` extra)
 against the same 30-digit references as the numpy path, and against the numpy path itself.
 
 The compiled kernels are used from ``_compiled.MIN_RECEIVERS`` receivers on; here that threshold
@@ -13,7 +13,6 @@ import pytest
 
 import radiometry.lights.polygon as polygon_module
 from radiometry.lights import _compiled
-from radiometry.lights.disk import DiskLight
 from radiometry.lights.polygon import PolygonLight, RectLight
 
 pytestmark = pytest.mark.skipif(not _compiled.AVAILABLE, reason="the 'fast' extra (numba) "
@@ -23,9 +22,6 @@ DATA = Path(__file__).parent.parent / "data"
 POLYGON = json.loads((DATA / "polygon_reference.json").read_text())
 HORIZON = json.loads((DATA / "polygon_horizon_reference.json").read_text())
 RECT = json.loads((DATA / "rect_reference.json").read_text())
-DISK = json.loads((DATA / "disk_reference.json").read_text()) \
-    + json.loads((DATA / "disk_sliver_reference.json").read_text())
-FAR = json.loads((DATA / "disk_far_reference.json").read_text())
 
 
 @pytest.fixture
@@ -112,19 +108,6 @@ def _assert_contour_paths_agree(monkeypatch, light, p, n, lit_at_least):
     assert np.all(gap <= allowed), f"worst gap {np.max(gap / np.maximum(allowed, 1e-300)):.3g}"
 
 
-def _assert_paths_agree(monkeypatch, light, p, n, lit_at_least):
-    """The compiled and the numpy path give the same zeros and agree to 1e-13 elsewhere."""
-    monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 1)
-    fast = light.irradiance(p, n)
-    monkeypatch.setattr(_compiled, "MIN_RECEIVERS", 10**18)
-    slow = light.irradiance(p, n)
-    np.testing.assert_array_equal(fast > 0.0, slow > 0.0)
-    lit = slow > 0.0
-    assert lit.sum() > lit_at_least
-    rel = np.abs(fast[lit] - slow[lit]) / slow[lit]
-    assert rel.max() <= 1e-13
-
-
 def test_compiled_contour_redoes_the_receivers_it_flags(compiled):
     # A sliver above the horizon: the contour sum cancels by ~10^4, so the receiver must be
     # redone by the quadrature (the horizon references hold it to 1e-13 on both paths).
@@ -137,55 +120,3 @@ def test_compiled_contour_redoes_the_receivers_it_flags(compiled):
                                             (polygon_module.FAR_FIELD_RATIO * loop.radius) ** 2)
     assert amp[0] > polygon_module.AMPLIFICATION_LIMIT
     assert light.irradiance(p, n)[0] == pytest.approx(case["expected"], rel=1e-13)
-
-
-@pytest.mark.parametrize("case", DISK, ids=[c["label"] for c in DISK])
-def test_compiled_disk_matches_quadrature_of_defining_integral(compiled, case):
-    light = DiskLight(case["center"], case["normal"], case["radius"], radiance=1.0,
-                      sides=case["sides"])
-    got = light.irradiance(case["p"], case["n"])[0]
-    assert got == pytest.approx(case["expected"], rel=case["rtol"], abs=1e-300)
-
-
-@pytest.mark.parametrize("case", FAR, ids=[c["label"] for c in FAR])
-def test_compiled_disk_quadrature_tiers_hold_at_their_lower_ends(compiled, monkeypatch, case):
-    import radiometry.lights.disk as disk_module
-
-    monkeypatch.setattr(disk_module, "CANCELLATION_LIMIT", 0.0)
-    monkeypatch.setattr(disk_module, "FAR_CONTOUR_LIMIT", 0.0)
-    light = DiskLight(case["center"], case["normal"], case["radius"], radiance=1.0,
-                      sides=case["sides"])
-    got = light.irradiance(case["p"], case["n"])[0]
-    assert got == pytest.approx(case["expected"], rel=case["rtol"], abs=1e-300)
-
-
-DISKS = {
-    "tilted-front": DiskLight((0.0, 0.0, 1.5), (0.1, 0.2, -1.0), 0.5, radiance=1.0),
-    "back": DiskLight((0.3, -0.2, 0.5), (0.0, 0.0, 1.0), 0.8, radiance=2.0, sides="back"),
-    "both-small": DiskLight((0.0, 0.5, 0.0), (1.0, 0.3, 0.2), 0.1, radiance=1.0, sides="both"),
-}
-
-
-@pytest.mark.parametrize("name", list(DISKS))
-def test_compiled_disk_agrees_with_the_numpy_path(monkeypatch, name):
-    light = DISKS[name]
-    rng = np.random.default_rng(5)
-    p = rng.uniform(-2.5, 2.5, size=(30000, 3))
-    p[:3000] *= 4.0                             # some far receivers: the quadrature's tiers
-    n = rng.normal(size=p.shape)
-    n /= np.linalg.norm(n, axis=1)[:, None]
-    _assert_paths_agree(monkeypatch, light, p, n, lit_at_least=3000)
-
-
-def test_compiled_disk_agrees_with_the_numpy_path_next_to_the_rim(monkeypatch):
-    # Receivers just off the rim, cut by their horizon: where the contour's rim form applies.
-    light = DiskLight((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 1.0, radiance=1.0)
-    rng = np.random.default_rng(9)
-    count = 20000
-    rho = rng.uniform(0.9, 1.1, count)
-    phi = rng.uniform(0.0, 2.0 * np.pi, count)
-    p = np.stack([rho * np.cos(phi), rho * np.sin(phi), 10.0 ** rng.uniform(-4, -1, count)], 1)
-    n = rng.normal(size=p.shape)
-    n[:, 2] = -np.abs(n[:, 2]) * 0.3
-    n /= np.linalg.norm(n, axis=1)[:, None]
-    _assert_paths_agree(monkeypatch, light, p, n, lit_at_least=5000)
