@@ -32,6 +32,7 @@ from __future__ import annotations
 import difflib
 import importlib
 import math
+import os
 import re
 import tomllib
 from collections.abc import Callable, Mapping
@@ -672,7 +673,8 @@ def parse_surface(table: dict, where: str, mode: str, path: str = "<problem>") -
 # Output and the whole file
 # --------------------------------------------------------------------------------------------
 
-def _output(data: Any, path: str, mode: str, surfaces: tuple[Surface, ...]) -> Output:
+def _output(data: Any, path: str, mode: str, surfaces: tuple[Surface, ...],
+            rgb: bool = False) -> Output:
     t = _Table(data, "output", path, mode)
     t.check_keys({"surface", "s", "points"}, "[output]")
     name = t.string("surface")
@@ -707,6 +709,9 @@ def _output(data: Any, path: str, mode: str, surfaces: tuple[Surface, ...]) -> O
                 raise st.error(key, f"must be within ±{MAX_LENGTH:g} m (beyond that the "
                                     f"geometry overflows float64 arithmetic)", end)
         num = st.integer("num", minimum=1)
+        too_big = output_too_large(num, t.dim, rgb)  # before allocating anything of that size
+        if too_big is not None:
+            raise st.error("num", too_big)
         s = np.linspace(start, stop, num)
         for key, end in (("start", start), ("stop", stop)):
             bad = s_off_surface(surface, np.array([end]))
@@ -728,6 +733,69 @@ def _output(data: Any, path: str, mode: str, surfaces: tuple[Surface, ...]) -> O
     if bad is not None:
         raise ProblemError(path, field, bad)
     return Output(name, s, None)
+
+
+#: float64 values a Result holds per output point besides its six quantities: s and the
+#: point's coordinates (2 or 3).
+_QUANTITIES_PER_POINT = 6
+
+
+def output_bytes(n: int, dim: int, rgb: bool) -> int:
+    """Bytes [B] of a solve's output arrays for ``n`` points: s, the points (n, dim) and the six
+    quantities (n,) or (n, 3), all float64. The solve's working memory beyond them does not
+    grow with n (it works in blocks of points)."""
+    return 8 * n * (1 + dim + _QUANTITIES_PER_POINT * (3 if rgb else 1))
+
+
+def memory_limit() -> int:
+    """Bytes [B] this process can hold at most: the least of the machine's physical memory,
+    its control group's limit (cgroup v2 or v1) and the address-space limit (``ulimit -v``)."""
+    limits = []
+    try:
+        limits.append(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        pass  # no sysconf (Windows): no physical limit known
+    for name in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
+        try:
+            text = Path(name).read_text().strip()
+        except OSError:
+            continue
+        if text.isdigit():
+            limits.append(int(text))
+    try:
+        import resource
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY:
+            limits.append(int(soft))
+    except (ImportError, OSError, ValueError):
+        pass  # no resource module (Windows)
+    return min(limits) if limits else 2 ** 63 - 1
+
+
+def _bytes_text(b: float) -> str:
+    """A size in the largest unit (kB, MB, GB, TB; powers of 1000) that keeps it >= 1."""
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if b >= size:
+            return f"{b / size:.3g} {unit}"
+    return f"{b:.0f} B"
+
+
+def output_too_large(n: int, dim: int, rgb: bool) -> str | None:
+    """Why ``n`` output points cannot fit in this process's memory, or None when they can:
+    their output arrays alone (:func:`output_bytes`) would exceed :func:`memory_limit`."""
+    need, limit = output_bytes(n, dim, rgb), memory_limit()
+    if need <= limit:
+        return None
+    values = need // (8 * n)
+    return (f"{n} output points need {need} bytes ({_bytes_text(need)}: {values} float64 "
+            f"values a point) for the result alone, more than the {_bytes_text(limit)} of "
+            f"memory this process can have; ask for fewer points")
+
+
+def scene_is_rgb(surfaces: tuple[Surface, ...], lights: tuple[Any, ...]) -> bool:
+    """Whether a scene's answer has three channels: an RGB albedo or an RGB light."""
+    return (any(np.ndim(x.albedo) == 1 for x in surfaces)
+            or any(np.ndim(getattr(lt, "_spectrum", 0.0)) == 1 for lt in lights))
 
 
 def s_off_surface(surface: Surface, s: NDArray[np.float64]) -> str | None:
@@ -771,7 +839,7 @@ def parse_problem(data: dict, path: str = "<string>") -> Scene:
                    for i, x in enumerate(_tables(data, "lights", path)))
     if "output" not in data:
         raise ProblemError(path, "output", "missing field (an [output] table)")
-    output = _output(data["output"], path, mode, surfaces)
+    output = _output(data["output"], path, mode, surfaces, scene_is_rgb(surfaces, lights))
     return Scene(title, mode, units, surfaces, lights, output, path)
 
 

@@ -55,7 +55,7 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from radiometry.problem import Scene, s_off_surface
+from radiometry.problem import Scene, output_too_large, s_off_surface, scene_is_rgb
 from radiometry.quadrature import RadiometryIntegrationWarning
 from radiometry.surfaces import Surface
 from radiometry.vectors import cross2, dot
@@ -69,8 +69,14 @@ ROUNDING_ULPS = 16.0
 #: The quantities of the CSV, in column order after ``surface,s,x,y,z``.
 CSV_QUANTITIES = ("E_direct", "E_indirect", "E_total", "radiosity", "radiance", "err_est")
 
-#: Points per block of the direct term when a progress callback is given.
-BLOCK = 1 << 17
+#: Output points per block: the lights' closed forms, the occlusion check, the
+#: interreflection's evaluation and the progress callback work on this many points at once, so
+#: a solve's working memory does not grow with the number of points beyond the Result's own
+#: arrays (about 30 MB of temporaries for a 3D light's block).
+BLOCK = 1 << 16
+
+#: Rows per block of the CSV writer (their text, a few hundred bytes each, is made per block).
+CSV_BLOCK = 1 << 13
 
 FloatArray = NDArray[np.float64]
 
@@ -164,18 +170,20 @@ class Result:
         csv.writer(head, lineterminator="\n").writerow(self.columns())
         name = io.StringIO()
         csv.writer(name, lineterminator="").writerow([self.surface])  # quoted if need be
-        blocks = [self.s[:, None], self.points]
+        columns = [self.s[:, None], self.points]
         for q in CSV_QUANTITIES:
             v = getattr(self, q)
-            blocks.append(v if v.ndim == 2 else v[:, None])
-        table = np.hstack(blocks)
-        cells = ["%r"] * table.shape[1]  # repr of a float: shortest round-trip text
+            columns.append(v if v.ndim == 2 else v[:, None])
+        cells = ["%r"] * sum(c.shape[1] for c in columns)  # repr: shortest round-trip text
         if self.dim == 2:
             cells.insert(3, "")  # z is empty in 2D
-        # One %-format per row: the CSV of a million points stays a few seconds.
+        # One %-format per row: the CSV of a million points stays a few seconds. The rows'
+        # Python floats and text are made CSV_BLOCK rows at a time (a few MB), not all at once.
         row = name.getvalue().replace("%", "%%") + "," + ",".join(cells) + "\n"
         f.write(head.getvalue())
-        f.writelines(row % tuple(values) for values in table.tolist())
+        for i0 in range(0, self.s.shape[0], CSV_BLOCK):
+            table = np.hstack([c[i0:i0 + CSV_BLOCK] for c in columns])
+            f.writelines(row % tuple(values) for values in table.tolist())
 
 
 def _at(surface: Surface, at: ArrayLike) -> FloatArray:
@@ -191,25 +199,15 @@ def _at(surface: Surface, at: ArrayLike) -> FloatArray:
     return s
 
 
-def _direct(scene: Scene, points: FloatArray, normals: FloatArray,
-            progress: Callable[[int, int], None] | None
+def _direct(scene: Scene, points: FloatArray, normals: FloatArray
             ) -> tuple[FloatArray, FloatArray, list[NDArray[np.bool_]]]:
-    """Σ_lights E_l and Σ_lights |E_l| [W m^-2], each (N,) or (N, 3) if any light is RGB, and
-    for each light the points it reaches (E_l > 0 in some channel), (N,) booleans."""
-    n = points.shape[0]
-    step = BLOCK if progress is not None else max(n, 1)
-    work, done = n * len(scene.lights), 0
-    parts: list[list[FloatArray]] = [[] for _ in scene.lights]
-    for i0 in range(0, n, step):
-        for k, light in enumerate(scene.lights):
-            parts[k].append(np.asarray(light.irradiance(points[i0:i0 + step],
-                                                        normals[i0:i0 + step])))
-            done += min(step, n - i0)
-            if progress is not None:
-                progress(done, work)
-    per_light = [np.concatenate(blocks, axis=0) for blocks in parts]
+    """Σ_lights E_l and Σ_lights |E_l| [W m^-2] at a block of points, each (M,) or (M, 3) if
+    any light is RGB, and for each light the points it reaches (E_l > 0 in some channel), (M,)
+    booleans."""
+    per_light = [np.asarray(light.irradiance(points, normals)) for light in scene.lights]
     lit = [e > 0.0 if e.ndim == 1 else np.any(e > 0.0, axis=1) for e in per_light]
     rgb = any(e.ndim == 2 for e in per_light)
+    n = points.shape[0]
     total = np.zeros((n, 3) if rgb else (n,))
     magnitude = np.zeros_like(total)
     for e in per_light:
@@ -219,24 +217,20 @@ def _direct(scene: Scene, points: FloatArray, normals: FloatArray,
     return total, magnitude, lit
 
 
-def _interreflection(scene: Scene, surface: Surface, s: FloatArray,
-                     tol: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """E_direct (with occlusion), E_indirect and an estimated bound of the absolute error of
-    their sum [W m^-2] at distances ``s`` (N,) along ``surface``, from the 2D radiosity solver;
-    each (N,) or (N, 3)."""
+def _solution(scene: Scene, tol: float) -> Any:
+    """The 2D radiosity solution of ``scene`` at ``tol`` (cached in _SOLUTIONS)."""
     from radiometry.radiosity import solve_interreflection
 
     key = (id(scene), float(tol))
     cached = _SOLUTIONS.get(key)
     if cached is not None and cached[0]() is scene:
-        solution = cached[1]
-    else:
-        solution = solve_interreflection(list(scene.surfaces), list(scene.lights), tol=tol,
-                                          warn=False)
-        if len(_SOLUTIONS) >= _CACHE_SIZE:
-            _SOLUTIONS.pop(next(iter(_SOLUTIONS)))
-        _SOLUTIONS[key] = (weakref.ref(scene), solution)
-    return solution.evaluate(surface, s)
+        return cached[1]
+    solution = solve_interreflection(list(scene.surfaces), list(scene.lights), tol=tol,
+                                      warn=False)
+    if len(_SOLUTIONS) >= _CACHE_SIZE:
+        _SOLUTIONS.pop(next(iter(_SOLUTIONS)))
+    _SOLUTIONS[key] = (weakref.ref(scene), solution)
+    return solution
 
 
 #: Radiosity solutions of the last few (scene, tol) pairs: solving the same scene again at
@@ -348,17 +342,19 @@ def _occlusion_2d(scene: Scene, surface: Surface, points: FloatArray,
 # The solve
 # --------------------------------------------------------------------------------------------
 
-def _as_channels(v: Any, n: int, rgb: bool) -> FloatArray:
-    a = np.asarray(v, dtype=np.float64)
-    shape = (n, 3) if rgb else (n,)
-    if rgb and a.ndim == 1 and a.shape[0] == n:
-        a = a[:, None]
-    return np.broadcast_to(a, shape).copy()
+def _channels(v: FloatArray, rgb: bool) -> FloatArray:
+    """v (M,) or (M, 3) shaped to fill a block of (M, 3) in RGB (a scalar value in each
+    channel), or (M,)."""
+    return v[:, None] if rgb and v.ndim == 1 else v
 
 
 def solve(scene: Scene, at: ArrayLike | None = None, tol: float = 1e-10,
           progress: Callable[[int, int], None] | None = None) -> Result:
     """Direct, indirect and total irradiance at the scene's output points.
+
+    The points are solved in blocks of :data:`BLOCK`: beyond the Result's own arrays (about
+    9 float64 values a point in 2D, 10 in 3D, 12 more in RGB), the memory of a solve does not
+    grow with the number of points.
 
     Parameters
     ----------
@@ -369,7 +365,9 @@ def solve(scene: Scene, at: ArrayLike | None = None, tol: float = 1e-10,
     tol : float
         Target relative error of the interreflected part [1], in (0, 1).
     progress : callable(done, total), optional
-        Called after each block of work (the CLI shows it on stderr for large outputs).
+        Called after each block of work: the lights' closed forms, or for a scene solved by the
+        interreflection solver its evaluation at the output points (the longer part), in
+        units of light × point evaluations (the CLI shows it on stderr for large outputs).
 
     Returns
     -------
@@ -379,79 +377,123 @@ def solve(scene: Scene, at: ArrayLike | None = None, tol: float = 1e-10,
     Raises
     ------
     ValueError
-        For ``at`` values off the surface, a ``tol`` outside (0, 1), or a 3D scene whose
-        surfaces exchange light (3D interreflection is not implemented yet).
+        For ``at`` values off the surface or too many of them to fit in memory (the size
+        they would need is said), a ``tol`` outside (0, 1), or a 3D scene whose surfaces
+        exchange light (3D interreflection is not implemented yet).
     """
     if not (isinstance(tol, (int, float)) and 0.0 < tol < 1.0):
         raise ValueError(f"tol: must be a number in (0, 1), got {tol!r}")
     surface = scene.surface(scene.output.surface)
+    given = None
     if at is not None:
         s = _at(surface, at)
-        points = surface.point_at(s)
+        too_big = output_too_large(s.shape[0], scene.dim,
+                                   scene_is_rgb(scene.surfaces, scene.lights))
+        if too_big is not None:
+            raise ValueError(f"at: {too_big}")
     elif scene.output.points is not None:
-        points = np.asarray(scene.output.points, dtype=np.float64)
-        s = (points - surface.origin[None, :]) @ surface.direction
+        given = np.asarray(scene.output.points, dtype=np.float64)
+        s = (given - surface.origin[None, :]) @ surface.direction
     else:
         s = np.asarray(scene.output.s, dtype=np.float64)
-        points = surface.point_at(s)
-    n = points.shape[0]
-    normals = surface.normals(n)
-    e_direct, magnitude, lit = _direct(scene, points, normals, progress)
-    e_indirect: Any = np.zeros(n)
-    err_solver: Any = np.zeros(n)
-    solved = False
-    if scene.mode == "2d":
-        if (_needs_interreflection(scene, tol)
-                or _occlusion_2d(scene, surface, points, normals, s, lit) is not None):
-            e_direct, e_indirect, err_solver = _interreflection(scene, surface, s, tol)
-            solved = True
-    elif _needs_interreflection(scene, tol):
+    n = s.shape[0]
+    needs = _needs_interreflection(scene, tol)
+    if needs and scene.mode != "2d":
         raise ValueError(f"{scene.path}: surfaces: the surfaces exchange light, and 3D "
                          f"interreflection is not implemented yet (set their albedos to 0 for "
                          f"the direct term alone)")
     albedo = np.asarray(surface.albedo, dtype=np.float64)
-    rgb = (e_direct.ndim == 2 or np.ndim(e_indirect) == 2 or albedo.ndim == 1
-           or any(np.ndim(getattr(x, "albedo", 0.0)) == 1 for x in scene.surfaces))
-    e_direct = _as_channels(e_direct, n, rgb)
-    e_indirect = _as_channels(e_indirect, n, rgb)
-    e_total = e_direct + e_indirect
-    radiosity = _as_channels(albedo, n, rgb) * e_total
-    err_solver = _as_channels(err_solver, n, rgb)
-    err = ROUNDING_ULPS * np.finfo(np.float64).eps * _as_channels(magnitude, n, rgb) + err_solver
+    rgb_albedo = albedo.ndim == 1 or any(np.ndim(getattr(x, "albedo", 0.0)) == 1
+                                         for x in scene.surfaces)
+    lights = max(len(scene.lights), 1)
+    # The progress follows the pass that takes the time: the closed forms, or the
+    # interreflection's evaluation when the scene needs it.
+    work, done = n * lights, 0
+    report = progress if not needs else None
+    out: dict[str, FloatArray] = {}
+    occluded = False
+    for i0 in range(0, n, BLOCK):
+        block = slice(i0, i0 + BLOCK)
+        p = given[block] if given is not None else surface.point_at(s[block])
+        normals = surface.normals(p.shape[0])
+        e, magnitude, lit = _direct(scene, p, normals)
+        if not out:
+            rgb = e.ndim == 2 or rgb_albedo
+            shape = (n, 3) if rgb else (n,)
+            out = {"points": np.empty((n, scene.dim)), "E_direct": np.empty(shape),
+                   "E_indirect": np.zeros(shape), "E_total": np.empty(shape),
+                   "radiosity": np.empty(shape), "radiance": np.empty(shape),
+                   "err_est": np.zeros(shape)}
+        out["points"][block] = p
+        out["E_direct"][block] = _channels(e, rgb)
+        out["radiance"][block] = _channels(magnitude, rgb)  # Σ|E_l| until the last pass
+        if scene.mode == "2d" and not needs and not occluded:
+            occluded = _occlusion_2d(scene, surface, p, normals, s[block], lit) is not None
+            if occluded and report is not None:
+                work *= 2  # the interreflection's evaluation follows
+        if report is not None:
+            done += p.shape[0] * lights
+            report(done, work)
+    solved = scene.mode == "2d" and (needs or occluded)
+    if solved:
+        solution = _solution(scene, tol)
+        report = progress
+        for i0 in range(0, n, BLOCK):
+            block = slice(i0, i0 + BLOCK)
+            e_dir, e_ind, err = solution.evaluate(surface, s[block])
+            out["E_direct"][block] = _channels(e_dir, rgb)
+            out["E_indirect"][block] = _channels(e_ind, rgb)
+            out["err_est"][block] = _channels(err, rgb)  # the solver's part until the last pass
+            if report is not None:
+                done += e_dir.shape[0] * lights
+                report(done, work)
+    np.add(out["E_direct"], out["E_indirect"], out=out["E_total"])
     converged = True
     if solved:
-        missed = _missed(err_solver, e_total, tol)
-        converged = not np.any(missed)
+        message = _missed_message(surface.name, s, out["err_est"], out["E_total"], tol)
+        converged = message is None
         if not converged:
-            warnings.warn(_missed_message(surface.name, s, missed, err_solver, e_total, tol),
-                          RadiometryIntegrationWarning, stacklevel=2)
-    return Result(surface=surface.name, s=s, points=points, E_direct=e_direct,
-                  E_indirect=e_indirect, E_total=e_total, radiosity=radiosity,
-                  radiance=radiosity / np.pi, err_est=err, converged=converged,
-                  tol=float(tol), units=scene.units, title=scene.title)
+            warnings.warn(message, RadiometryIntegrationWarning, stacklevel=2)
+    rounding = ROUNDING_ULPS * np.finfo(np.float64).eps
+    for i0 in range(0, n, BLOCK):
+        block = slice(i0, i0 + BLOCK)
+        out["err_est"][block] += rounding * out["radiance"][block]
+        np.multiply(albedo, out["E_total"][block], out=out["radiosity"][block])
+        np.divide(out["radiosity"][block], np.pi, out=out["radiance"][block])
+    return Result(surface=surface.name, s=s, converged=converged, tol=float(tol),
+                  units=scene.units, title=scene.title, **out)
 
 
-def _missed(err: FloatArray, value: FloatArray, tol: float) -> NDArray[np.bool_]:
-    """The points (N,) where ``err`` exceeds ``tol`` relative to ``value`` in some channel.
+def _missed_message(name: str, s: FloatArray, err: FloatArray, value: FloatArray,
+                    tol: float) -> str | None:
+    """One line saying where and by how much the interreflection's estimate ``err`` missed
+    ``tol`` relative to ``value``, or None when it met it at every point and channel.
 
     An exact zero is met when its estimate is at the absolute floor (1e-300, and 1e-300 of the
     largest |value|: the convention's floor for exact zeros), not held to a relative target.
+    Looked at BLOCK points at a time.
     """
     floor = 1e-300 * max(1.0, float(np.max(np.abs(value), initial=0.0)))
-    bad = err > tol * np.abs(value) + floor
-    return bad if bad.ndim == 1 else np.any(bad, axis=1)
-
-
-def _missed_message(name: str, s: FloatArray, missed: NDArray[np.bool_], err: FloatArray,
-                    value: FloatArray, tol: float) -> str:
-    """One line: where and by how much the interreflection missed ``tol``."""
-    # The relative estimate where it is largest (an exact zero with a larger estimate is inf).
-    rel = np.divide(err, np.abs(value), out=np.full_like(err, np.inf), where=value != 0.0)
-    rel = rel if rel.ndim == 1 else np.max(rel, axis=1)
-    worst = int(np.argmax(np.where(missed, rel, -np.inf)))
+    count, worst, worst_rel = 0, 0, -np.inf
+    for i0 in range(0, s.shape[0], BLOCK):
+        e, v = err[i0:i0 + BLOCK], value[i0:i0 + BLOCK]
+        bad = e > tol * np.abs(v) + floor
+        missed = bad if bad.ndim == 1 else np.any(bad, axis=1)
+        if not np.any(missed):
+            continue
+        count += int(missed.sum())
+        # The relative estimate where it is largest (an exact zero with a larger estimate is
+        # inf).
+        rel = np.divide(e, np.abs(v), out=np.full_like(e, np.inf), where=v != 0.0)
+        rel = rel if rel.ndim == 1 else np.max(rel, axis=1)
+        k = int(np.argmax(np.where(missed, rel, -np.inf)))
+        if rel[k] > worst_rel:
+            worst, worst_rel = i0 + k, float(rel[k])
+    if count == 0:
+        return None
     return (f"solve: tolerance not met: the interreflection's error estimate exceeds "
-            f"tol = {tol:.3g} at {int(missed.sum())} of {missed.size} output point(s) of "
-            f"{name!r} (largest relative estimate {float(rel[worst]):.3g}, at "
+            f"tol = {tol:.3g} at {count} of {s.shape[0]} output point(s) of "
+            f"{name!r} (largest relative estimate {worst_rel:.3g}, at "
             f"s = {float(s[worst])!r}); err_est is the honest bound there")
 
 

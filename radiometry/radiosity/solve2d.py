@@ -109,8 +109,10 @@ INDICATOR_FLOOR = 1e-4
 #: Finest level tolerance [1]: beyond it rounding dominates.
 MIN_LEVEL_TOL = 1e-15
 #: Bytes of operator rows (points × unknowns, float64) that :meth:`Interreflection.evaluate`
-#: forms at once; its other temporaries are a few times that (about 3.5 times measured on
-#: Bonus 2), so an evaluation's working memory stays near 100 MB whatever the number of points.
+#: forms at once; its other temporaries are a few times that (4.7 times measured by tracemalloc
+#: on Bonus 2 at tol = 1e-10), so an evaluation's working memory stays near 160 MB whatever the
+#: number of points (beyond its three output arrays). Smaller blocks save memory but pay the
+#: per-block Python work more often (8 MB blocks: 40 MB, and about 1.5 times the CPU time).
 EVAL_BLOCK_BYTES = 1 << 25
 
 
@@ -305,9 +307,15 @@ class Interreflection:
         E_direct, E_indirect, err_est : ndarray (N,) or (N, 3)
             ``err_est`` [W m^-2] bounds the absolute error of E_direct + E_indirect.
         """
-        e_dir, e_ind, parts = self._evaluate_parts(surface, s)
-        est = parts["quadrature"] + parts["interpolation"] + parts["propagated"] \
-            + parts["entries"] + parts["corner"] + parts["tail"] + parts["rounding"]
+        i, s = self._distances(surface, s)
+        shape = (s.size, self.channels)
+        e_dir, e_ind, est = np.empty(shape), np.empty(shape), np.empty(shape)
+        step = self.block_points
+        for k0 in range(0, s.size, step):
+            block = slice(k0, k0 + step)
+            e_dir[block], e_ind[block], parts = self._evaluate_block(i, s[block])
+            est[block] = parts["quadrature"] + parts["interpolation"] + parts["propagated"] \
+                + parts["entries"] + parts["corner"] + parts["tail"] + parts["rounding"]
         if not self.rgb:
             return e_dir[:, 0], e_ind[:, 0], est[:, 0]
         return e_dir, e_ind, est
@@ -320,10 +328,8 @@ class Interreflection:
         width = max(self._fine.size, max((r.s.size for r in self._richer), default=0), 1)
         return max(1, EVAL_BLOCK_BYTES // (8 * width))
 
-    def _evaluate_parts(self, surface: Surface | str, s: ArrayLike
-                        ) -> tuple[FloatArray, FloatArray, dict[str, FloatArray]]:
-        """E_direct, E_indirect (N, C) and the terms of the error estimate (N, C) [W m^-2],
-        in blocks of :attr:`block_points` points (each point's values depend on it alone)."""
+    def _distances(self, surface: Surface | str, s: ArrayLike) -> tuple[int, FloatArray]:
+        """The index of ``surface`` and the distances ``s`` (M,) checked to lie on it."""
         i = self._index(surface)
         s = np.atleast_1d(np.asarray(s, dtype=np.float64))
         surf = self.surfaces[i]
@@ -331,22 +337,15 @@ class Interreflection:
                 or np.any(s > surf.s_max):
             raise ValueError(f"Interreflection.evaluate.s must be finite distances in "
                              f"[0, {surf.s_max}] along {surf.name!r}, got {s!r}")
-        step = self.block_points
-        if s.size <= step:
-            return self._evaluate_block(i, s)
-        shape = (s.size, self.channels)
-        e_dir, e_ind = np.empty(shape), np.empty(shape)
-        parts: dict[str, FloatArray] = {}
-        for k0 in range(0, s.size, step):
-            d, e, p = self._evaluate_block(i, s[k0:k0 + step])
-            e_dir[k0:k0 + step], e_ind[k0:k0 + step] = d, e
-            for name, v in p.items():
-                parts.setdefault(name, np.empty(shape))[k0:k0 + step] = v
-        return e_dir, e_ind, parts
+        return i, s
 
     def _evaluate_block(self, i: int, s: FloatArray
                         ) -> tuple[FloatArray, FloatArray, dict[str, FloatArray]]:
-        """:meth:`_evaluate_parts` at distances s (M,) on surface i, all at once."""
+        """E_direct, E_indirect (M, C) and the terms of the error estimate (M, C) [W m^-2] at
+        distances s (M,) on surface i, all at once. Each point's values depend on that point
+        alone (its own operator row, defect and bounds), so any split into blocks gives the
+        same per-point formulas; only the order of the sums inside the matrix products may
+        change with the block's size."""
         surf = self.surfaces[i]
         x = surf.point_at(s)
         nx = surf.normals(s.size)
