@@ -20,7 +20,17 @@ directions),
 
 whose two terms never cancel by more than a factor of about 3 once the segment is clipped
 (φ_b ≤ π/2). A clipped endpoint is placed exactly on the horizon (cos φ = 0, sin φ = ∓1), so a
-strip that crosses the receiver's horizon far away keeps its full relative precision.
+strip that crosses the receiver's horizon far away keeps its full relative precision. The cross
+product a × b = a × e = b × e (e = end − start) is formed from the endpoint nearer to the
+receiver, so that next to an end of a long strip its rounding stays a few ulps of |v| |e| (v
+the nearer endpoint's offset) instead of |a| |e|, which could exceed |a × b| itself.
+
+Receivers on the strip's line. There the strip is seen edge on (cos θe = 0 all along it) and
+E = 0. The receiver's height above that line is known only to the rounding of the cross
+product, so a receiver within 16 ulps of its two products counts as on the line and gets 0:
+a receiver given on the line of a rotated strip (whose height is rounding noise, either sign)
+gets the same 0 as on an axis-aligned one (before, the noise could pick opposite sides for the
+two endpoints and give π Le).
 
 References
 ----------
@@ -175,20 +185,30 @@ class StripLight:
         """
         (a0, a1), (b0, b1) = self.start, self.end
         e0, e1 = b0 - a0, b1 - a1
-        l0, l1 = self.normal
         px, py = p[:, 0], p[:, 1]
         nx, ny = n[:, 0], n[:, 1]
         ax, ay = a0 - px, a1 - py  # receiver → start
         bx, by = b0 - px, b1 - py  # receiver → end
-        # Which side of the strip the receiver is on: n_L · (p − start).
-        side = -(ax * l0 + ay * l1)
+        ra2, rb2 = ax * ax + ay * ay, bx * bx + by * by
+        # a × b = a × e = b × e, formed from the nearer endpoint v: its rounding is a few ulps
+        # of |v| |e| rather than |a| |e| (a receiver next to an end of a long strip, where
+        # |a × e| would be rounding noise, kept sin δ = |a × b| / (|a| |b|) up to O(1) off).
+        near_a = ra2 <= rb2
+        vx, vy = np.where(near_a, ax, bx), np.where(near_a, ay, by)
+        t0, t1 = vx * e1, vy * e0
+        cross_ae = t0 - t1
+        # Which side of the strip the receiver is on: n_L · (p − start) = −(a × e) / |e|, with
+        # n_L = (e1, −e0) / |e|. Within the rounding of that cross product (16 ulps of its two
+        # products, which bound the rounding of v, e, the products and their difference) the
+        # receiver is on the strip's line, which it sees edge on: E = 0, on both paths alike
+        # (as a polygon light's plane).
+        band = (np.abs(t0) + np.abs(t1)) * (16.0 * 2.0**-53)
         if self.sides == "front":
-            emits = side > 0.0
+            emits = cross_ae < -band
         elif self.sides == "back":
-            emits = side < 0.0
+            emits = cross_ae > band
         else:
-            emits = side != 0.0
-        cross_ae = ax * e1 - ay * e0  # = (a × b) without the cancellation of two long vectors
+            emits = np.abs(cross_ae) > band
         # Measure angles counter-clockwise when b lies counter-clockwise of a, clockwise
         # otherwise (sigma = ∓1 mirrors the tangent): then δ = φ_b − φ_a ≥ 0 in either case.
         sigma = np.copysign(1.0, cross_ae)
@@ -198,8 +218,8 @@ class StripLight:
         # Guards a receiver exactly on an endpoint (r = 0, where every numerator below is 0 too);
         # it is on the strip's line, so it does not see the emitting side anyway.
         tiny = np.finfo(np.float64).tiny
-        ra = np.maximum(np.sqrt(ax * ax + ay * ay), tiny)
-        rb = np.maximum(np.sqrt(bx * bx + by * by), tiny)
+        ra = np.maximum(np.sqrt(ra2), tiny)
+        rb = np.maximum(np.sqrt(rb2), tiny)
         visible = emits & ((ca > 0.0) | (cb > 0.0))
         rab = ra * rb
         sin_d = np.abs(cross_ae) / rab

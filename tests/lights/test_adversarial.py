@@ -1,14 +1,16 @@
 """Failures the adversarial sweep (``radiometry.bench.adversarial``) found, each against
-30-digit mpmath references (generators in tests/data/): far receivers facing a polygon light.
+30-digit mpmath references (generators in tests/data/): far receivers facing a polygon light,
+and 2D receivers next to an end of a long strip.
 """
 
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from radiometry.bench import adversarial as adv
-from radiometry.lights import PolygonLight, _compiled
+from radiometry.lights import PolygonLight, StripLight, _compiled
 
 EPS = 2.0**-52
 DATA = Path(__file__).parent.parent / "data"
@@ -44,3 +46,34 @@ def test_polygon_far_facing_set_reaches_a_million_sizes_at_every_scale():
     for word in ("convex-1e-06-1e+06", "non-convex-1-1e+06", "rect-1e+06-1e+06"):
         assert word in labels
     assert all(c["ulp_sensitivity"] < 1e-15 for c in FAR_FACING)
+
+
+STRIP = json.loads((DATA / "strip_end_reference.json").read_text())
+
+
+@pytest.mark.parametrize("case", STRIP, ids=[c["label"] for c in STRIP])
+def test_strip_next_to_an_end_of_a_long_strip_matches_reference(case):
+    # sin δ came from a × e, formed from the far end: 10^-4 m² of rounding against |a × b|
+    # (errors up to 3.4e-3, and values above π Le). Tolerance: the answer's one-ulp
+    # sensitivity plus 8 ulps of evaluation (generate_strip_end_reference.py).
+    light = StripLight(case["start"], case["end"], radiance=1.0, sides=case["sides"])
+    got = light.irradiance([case["point"]], [case["normal"]])[0]
+    rtol = case["ulp_sensitivity"] + 8.0 * EPS
+    assert got == pytest.approx(case["E"], rel=rtol, abs=0.0)
+
+
+def test_strip_seen_edge_on_from_its_own_line_gives_zero_in_any_frame():
+    # A receiver on the strip's line beyond an end, its normal along the strip's: the exact
+    # answer is 0 (cos θ = 0 along the whole strip); in a rotated frame the point is off the
+    # line by rounding only, which gave π Le before.
+    rot = np.array([[0.6, -0.8], [0.8, 0.6]])
+    for scale in (1e-6, 1.0, 1e6):
+        a, b = rot @ [-0.5 * scale, 0.0], rot @ [0.5 * scale, 0.0]
+        light = StripLight(a, b, radiance=1.0, sides="both")
+        p = rot @ [0.52 * scale, 0.0]
+        for n in (light.normal, -light.normal):
+            assert light.irradiance([p], [n])[0] == 0.0
+    # Axis-aligned, exactly on its line: 0, and just off it the value grows from 0.
+    light = StripLight([-0.5, 0.0], [0.5, 0.0], sides="both")
+    assert light.irradiance([[0.52, 0.0]], [[0.0, 1.0]])[0] == 0.0
+    assert 0.0 < light.irradiance([[0.52, 1e-9]], [[0.0, -1.0]])[0] < 1e-6
