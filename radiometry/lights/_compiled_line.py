@@ -95,7 +95,8 @@ def _k4(s1, s2, ell, dist, r1, r2, r12, v12, big_p, c1, c2, series_delta, g_coef
     return (c_near * u_near + c_far * u_far) / ell
 
 
-def _line_irradiance(p, n, a, b, e, length, u, inv_length, inv_length2, m, profile, sides,
+def _line_irradiance(p, n, a, b, e, e_lo, length, u, inv_length, inv_length2, m, profile,
+                     sides,
                      scale, cancel_ratio, series_delta, tiny, g_coefficients,
                      out):  # pragma: no cover - compiled
     """Irradiance for unit strength of the line light (``PROFILES`` and ``SIDES`` codes) for
@@ -104,6 +105,7 @@ def _line_irradiance(p, n, a, b, e, length, u, inv_length, inv_length2, m, profi
     ax, ay, az = a[0], a[1], a[2]
     bx, by, bz = b[0], b[1], b[2]
     ex, ey, ez = e[0], e[1], e[2]
+    lx, ly, lz = e_lo[0], e_lo[1], e_lo[2]
     ux, uy, uz = u[0], u[1], u[2]
     mx, my, mz = m[0], m[1], m[2]
     for k in numba.prange(p.shape[0]):
@@ -135,9 +137,10 @@ def _line_irradiance(p, n, a, b, e, length, u, inv_length, inv_length2, m, profi
             sx, tx = _two_sum(wx, -px)
             sy, ty = _two_sum(wy, -py)
             sz, tz = _two_sum(wz, -pz)
-            cx = _cross_component(ey, ez, sy, sz, ty, tz)
-            cy = _cross_component(ez, ex, sz, sx, tz, tx)
-            cz = _cross_component(ex, ey, sx, sy, tx, ty)
+            # Plus e_lo × v, the rounding of e = b − a (as line.py).
+            cx = _cross_component(ey, ez, sy, sz, ty, tz) + (ly * sz - lz * sy)
+            cy = _cross_component(ez, ex, sz, sx, tz, tx) + (lz * sx - lx * sz)
+            cz = _cross_component(ex, ey, sx, sy, tx, ty) + (lx * sy - ly * sx)
             dist = math.sqrt(cx * cx + cy * cy + cz * cz) * inv_length
         # c(s) = α + β s with α = −(n × e)·(e × v) / L²: no long vector enters.
         beta = nx * ux + ny * uy + nz * uz
@@ -229,16 +232,17 @@ def line_irradiance(p: np.ndarray, n: np.ndarray, start: np.ndarray, end: np.nda
                     series_delta: float, tiny: float, g_coefficients: np.ndarray) -> np.ndarray:
     """Irradiance for unit strength, shape (N,), of a line light at receivers p, n (N, 3).
 
-    ``frame`` is the light's (e, L, u, 1/L, 1/L², (n_L × e)/L²), ``scale`` its w, 2R or 1, and
-    the last four are line.py's ``_CANCEL_RATIO``, ``_SERIES_DELTA``, ``_TINY`` and ``_G`` (as
-    an array), as in :meth:`radiometry.lights.line.LineLight._unit_irradiance`.
+    ``frame`` is the light's (e, L, u, 1/L, 1/L², (n_L × e)/L², (b − a) − e), ``scale`` its
+    w, 2R or 1, and the last four are line.py's ``_CANCEL_RATIO``, ``_SERIES_DELTA``, ``_TINY``
+    and ``_G`` (as an array), as in :meth:`radiometry.lights.line.LineLight._unit_irradiance`.
     """
     _load()
-    e, length, u, inv_length, inv_length2, m = frame
+    e, length, u, inv_length, inv_length2, m, e_lo = frame
     out = np.empty(p.shape[0])
     vec = np.ascontiguousarray
     _line_irradiance(vec(p), vec(n), vec(start, dtype=np.float64), vec(end, dtype=np.float64),
-                     vec(e, dtype=np.float64), float(length), vec(u, dtype=np.float64),
+                     vec(e, dtype=np.float64), vec(e_lo, dtype=np.float64), float(length),
+                     vec(u, dtype=np.float64),
                      float(inv_length), float(inv_length2), vec(m, dtype=np.float64),
                      PROFILES[profile], SIDES[sides], float(scale), float(cancel_ratio),
                      float(series_delta), float(tiny), vec(g_coefficients, dtype=np.float64),

@@ -48,7 +48,9 @@ Distances along and across the line are s = u·v and D = |(b − a) × v| / L wi
 from p to the nearer endpoint, so that receivers near an end keep their digits (next to the line
 but far from both ends, |s| > 64 D, (b − a) × v cancels: there v is formed as an exact
 double-double difference and the products exactly (Dekker, 1971), so D keeps full relative
-precision for the inputs as given), and
+precision for the inputs as given; the segment's direction b − a enters as e + e_lo, whose
+sum is exact (TwoSum): e's rounding alone would move the line by eps |v| at the receiver, as
+much as D next to the line's extension), and
 c(s) = α + β s with β = n·u and α = −(n × (b − a))·((b − a) × v) / L²: no long vector enters α,
 so a receiver next to the segment, or a horizon that cuts it next to the foot (s* = −α/β), keeps
 its relative precision.
@@ -90,7 +92,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from radiometry.exact import cross_difference
+from radiometry.exact import cross_difference, two_sum
 from radiometry.lights import _compiled, _compiled_line
 from radiometry.lights.base import apply_spectrum, check_sides, positive, receiver_rule, spectrum
 from radiometry.lights.point import map_blocks
@@ -231,14 +233,15 @@ class LineLight:
             object.__setattr__(self, "radius", radius)
             scale = 2.0 * radius
         object.__setattr__(self, "_scale", scale)
-        # Per-light constants of the evaluation: e = b − a, L, u = e/L, 1/L, 1/L², and for the
-        # Lambertian strip (n_L × e)/L² (see _unit_irradiance).
-        e = b - a
+        # Per-light constants of the evaluation: e = b − a, L, u = e/L, 1/L, 1/L², for the
+        # Lambertian strip (n_L × e)/L² (see _unit_irradiance), and the rounding of e,
+        # (b − a) − e exactly (TwoSum), which the exact cross product next to the line adds.
+        e, e_lo = two_sum(b, -a)
         length = float(np.linalg.norm(e))
         m = (np.cross(self.normal, e) / length**2 if self.profile == "lambertian"
              else np.zeros(3))
         object.__setattr__(self, "_frame", (e, length, e / length, 1.0 / length,
-                                            1.0 / length**2, m))
+                                            1.0 / length**2, m, e_lo))
 
     def _checked_normal(self, a: NDArray[np.float64], b: NDArray[np.float64]
                         ) -> NDArray[np.float64]:
@@ -312,7 +315,7 @@ class LineLight:
                          ) -> NDArray[np.float64]:
         """Irradiance for unit strength (I' = 1 or Le = 1), shape (N,)."""
         a, b = self.start, self.end
-        e, length, u, inv_length, inv_length2, m = self._frame
+        e, length, u, inv_length, inv_length2, m, e_lo = self._frame
         # Work on (N,) component arrays only: temporaries of shape (N, 3) or (3, N) are large
         # enough to be allocated page by page and cost ten times as much.
         px, py, pz = p[:, 0], p[:, 1], p[:, 2]
@@ -336,11 +339,18 @@ class LineLight:
         # v = end − p and of the products would cost log10(|v| / D) digits. There (a rare
         # path) the cross product is recomputed from v exactly (a double-double difference)
         # with exact products, so D keeps full relative precision for the inputs as given.
+        # The segment's direction is b − a = e + e_lo exactly: e's own rounding (eps |e|)
+        # moves the line by eps |v| at the receiver, as much as D itself next to the line's
+        # extension far beyond an end, so e_lo × v is added (a small term, to rounding).
         s_near = np.where(near_a, sa, sb)
         close = np.flatnonzero(np.abs(s_near) > _CANCEL_RATIO * dist)
         if close.size:
             ends = np.where(near_a[close, None], a[None, :], b[None, :])      # (k, 3)
             cc = cross_difference(e, ends, p[close])
+            w = ends - p[close]                                                # (k, 3)
+            cc = (cc[0] + (e_lo[1] * w[:, 2] - e_lo[2] * w[:, 1]),
+                  cc[1] + (e_lo[2] * w[:, 0] - e_lo[0] * w[:, 2]),
+                  cc[2] + (e_lo[0] * w[:, 1] - e_lo[1] * w[:, 0]))
             cx[close], cy[close], cz[close] = cc
             dist[close] = np.sqrt(cc[0] * cc[0] + cc[1] * cc[1] + cc[2] * cc[2]) * inv_length
         # The receiver cosine numerator along the segment, c(s) = n·(y − p) = α + β s, with

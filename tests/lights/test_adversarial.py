@@ -1,6 +1,7 @@
 """Failures the adversarial sweep (``radiometry.bench.adversarial``) found, each against
 30-digit mpmath references (generators in tests/data/): far receivers facing a polygon light,
-and 2D receivers next to an end of a long strip.
+receivers next to a line light's line whose direction b − a rounds, and 2D receivers next to an
+end of a long strip.
 """
 
 import json
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 
 from radiometry.bench import adversarial as adv
-from radiometry.lights import PolygonLight, StripLight, _compiled
+from radiometry.lights import LineLight, PolygonLight, StripLight, _compiled
 
 EPS = 2.0**-52
 DATA = Path(__file__).parent.parent / "data"
@@ -46,6 +47,38 @@ def test_polygon_far_facing_set_reaches_a_million_sizes_at_every_scale():
     for word in ("convex-1e-06-1e+06", "non-convex-1-1e+06", "rect-1e+06-1e+06"):
         assert word in labels
     assert all(c["ulp_sensitivity"] < 1e-15 for c in FAR_FACING)
+
+
+LINE = json.loads((DATA / "line_extension_reference.json").read_text())
+
+
+def _line(case):
+    kw = {"intensity_per_length": 1.0}
+    if case["profile"] == "lambertian":
+        kw = {"radiance": 1.0, "width": case["width"], "normal": case["strip_normal"],
+              "sides": case["sides"]}
+    elif case["profile"] == "cylinder":
+        kw = {"radiance": 1.0, "radius": case["radius"]}
+    return LineLight(case["start"], case["end"], case["profile"], **kw)
+
+
+@pytest.mark.parametrize("path", PATHS)
+@pytest.mark.parametrize("case", LINE, ids=[c["label"] for c in LINE])
+def test_line_next_to_its_line_with_an_inexact_direction_matches_reference(case, path):
+    # The rounding of b − a moved the line by eps |v| at the receiver, as much as its distance
+    # D (errors 2.5e-11 … 6e-3). Tolerance as test_line's for its stress set: 1e-12 plus
+    # 8 ulps × the condition number in the normal (generate_line_extension_reference.py).
+    got = _on(path, _line(case), [case["point"]], [case["normal"]])
+    rtol = 1e-12 + 8.0 * 2.0**-53 * case["normal_condition"]
+    assert got == pytest.approx(case["E"], rel=rtol, abs=0.0)
+
+
+def test_line_extension_set_covers_every_profile_next_to_and_beyond_the_segment():
+    for profile in ("isotropic", "lambertian", "cylinder"):
+        rows = [c for c in LINE if c["profile"] == profile]
+        assert any("beyond ends" in c["label"] for c in rows)
+        assert any("near line" in c["label"] for c in rows)
+        assert any("designed" in c["label"] for c in rows)
 
 
 STRIP = json.loads((DATA / "strip_end_reference.json").read_text())
