@@ -1,7 +1,12 @@
-"""Failures the adversarial sweep (``radiometry.bench.adversarial``) found, each against
-30-digit mpmath references (generators in tests/data/): far receivers facing a polygon light,
-receivers next to a line light's line whose direction b − a rounds, and 2D receivers next to an
-end of a long strip.
+"""Adversarial receivers for every light kind (``radiometry.bench.adversarial``): a seeded
+sample of 10^4 receivers per kind gives no NaN, no inf, nothing negative or above the physical
+bound, the same bits for every input layout, NaN exactly where a receiver is at a point or spot
+light, and a line light's documented limit on its segment; on the numpy path and on the
+compiled one. The benchmark runs the same checks on 10^6 receivers per kind.
+
+Then the failures that sweep found, each against 30-digit mpmath references (generators in
+tests/data/): far receivers facing a polygon light, receivers next to a line light's line whose
+direction b − a rounds, and 2D receivers next to an end of a long strip.
 """
 
 import json
@@ -15,7 +20,105 @@ from radiometry.lights import LineLight, PolygonLight, StripLight, _compiled
 
 EPS = 2.0**-52
 DATA = Path(__file__).parent.parent / "data"
+#: Receivers per light kind, and the seed (not the benchmark's: another sample of the set).
+SAMPLE = 10_000
+SEED = 20261222
+
 PATHS = adv.PATHS if _compiled.AVAILABLE else adv.PATHS[:1]
+
+
+@pytest.fixture(scope="module", params=adv.KINDS)
+def report(request):
+    # Every layout on the numpy path; C float64 and float32 on the compiled one (the layouts
+    # reach both paths as the same C-contiguous float64 array, vectors.receivers).
+    return adv.check_kind(request.param, SAMPLE, seed=SEED, all_layouts=("numpy",))
+
+
+def _examples(report) -> str:
+    return "\n".join(f"{e}" for e in report.examples[:8])
+
+
+def test_sample_has_no_nan_inf_negative_or_value_above_the_bound(report):
+    c = report.counts
+    assert c["receivers"] >= SAMPLE
+    assert (c["nan"], c["inf"], c["negative"], c["above bound"]) == (0, 0, 0, 0), \
+        _examples(report)
+
+
+def test_sample_gives_the_same_bits_for_every_layout(report):
+    # Equality is legitimate: each layout holds the same float64 values and takes the same
+    # code path (float32 inputs are compared with the float64 array of their values).
+    assert report.counts["layout mismatch"] == 0, _examples(report)
+
+
+def test_sample_raises_no_warning_and_no_exception(report):
+    assert (report.counts["warnings"], report.counts["exceptions"]) == (0, 0), \
+        _examples(report)
+
+
+def test_singular_receivers_get_nan_or_the_documented_limit(report):
+    assert report.counts["singular wrong"] == 0, _examples(report)
+    if report.kind in ("point", "spot", "line"):
+        assert report.counts["singular"] > 0
+
+
+def test_sample_runs_on_every_path_and_the_bound_is_reached(report):
+    assert report.paths == (PATHS if report.kind in adv.COMPILED_KINDS else PATHS[:1])
+    # The bounds are attained (facing receivers, receivers next to an area light): a bound
+    # far above every value would let wrong values through.
+    assert report.worst_ratio > 0.99
+
+
+@pytest.mark.parametrize("path", PATHS)
+@pytest.mark.parametrize("kind", ["point", "spot"])
+def test_receiver_at_a_delta_light_is_nan_in_every_layout(kind, path):
+    made = adv.singular_cases(kind)
+    assert made
+    with adv.use_path(path):
+        for light, p, n in made:
+            for name, pts, nrm, p64, _ in adv.layouts(p, n):
+                # (the float32 copy of a position is, in general, beside the light)
+                at = adv.singular(light, p64)
+                assert at.all() or name == "float32"
+                e = light.irradiance(pts, nrm)
+                assert np.all(np.isnan(e[at])) and np.all(np.isfinite(e[~at]))
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_receiver_on_a_line_light_gets_its_documented_limit(path):
+    made = adv.segment_cases("line")
+    assert len(made) >= 12
+    infinite = dict.fromkeys(("isotropic", "lambertian", "cylinder"), 0)
+    with adv.use_path(path):
+        for light, p, n in made:
+            expected, alternative = adv.segment_limit(light, p, n)
+            got = light.irradiance(p, n)
+            assert np.all((got == expected) | (got == alternative))
+            infinite[light.profile] += int(np.sum(got == np.inf))
+    assert infinite["isotropic"] > 0 and infinite["cylinder"] > 0
+    assert infinite["lambertian"] == 0
+
+
+def test_bounds_are_the_closed_forms_where_those_are_known():
+    from radiometry.lights import DirectionalLight, PointLight
+
+    p, n = np.array([[0.0, 0.0, -2.0]]), np.array([[0.0, 0.0, 1.0]])
+    assert adv.bound(PointLight([0.0, 0.0, 0.0], 3.0), p, n) == pytest.approx(3.0 / 4.0)
+    opengl = PointLight([0.0, 0.0, 0.0], 2.0, attenuation=(1.0, 0.5, 0.25))
+    assert adv.bound(opengl, p, n) == pytest.approx(2.0 / (1.0 + 1.0 + 1.0))
+    assert adv.bound(DirectionalLight([0.0, 0.0, -1.0], 2.0), p, n) == pytest.approx(2.0)
+    # Isotropic line, receiver on the perpendicular bisector of a long segment: 2 I' sin(δ/2)/ρ.
+    line = LineLight([-1e3, 0.0, 0.0], [1e3, 0.0, 0.0], intensity_per_length=1.0)
+    q = np.array([[0.0, 0.5, 0.0]])
+    assert adv.bound(line, q, np.array([[0.0, -1.0, 0.0]])) == pytest.approx(4.0, rel=1e-6)
+    # Area lights: π Le next to the emitter, 0 on the non-emitting side.
+    sq = PolygonLight([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], radiance=2.0)
+    assert adv.bound(sq, np.array([[0.0, 0.0, 1e-9]]), n) == pytest.approx(2.0 * np.pi)
+    assert adv.bound(sq, np.array([[0.0, 0.0, -1.0]]), n) == 0.0
+    strip = StripLight([-0.5, 0.0], [0.5, 0.0])       # front normal (0, −1)
+    assert adv.bound(strip, np.array([[0.0, -1e-9]]), np.array([[0.0, 1.0]])) == \
+        pytest.approx(np.pi)
+    assert adv.bound(strip, np.array([[0.0, 1.0]]), np.array([[0.0, -1.0]])) == 0.0
 
 
 # --------------------------------------------------------------------------------------------
