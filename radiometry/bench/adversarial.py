@@ -727,17 +727,22 @@ def _line_geometry(light: Any, p: FloatArray) -> dict[str, FloatArray]:
 
     ρ, the distance to the segment's line, comes from (b − a) × (a − p) in double-double (both
     differences exact, the products error-free), so that it keeps its relative precision next to
-    the line far from the ends, where the float64 cross product cancels.
+    the line far from the ends, where the float64 cross product cancels. Its own error is the
+    rounding of the low parts, a few ulps of them: ``X_err`` bounds it (8 ulps of the low parts
+    and 8 ulps² of the high ones, per component), which matters only where the products
+    cancel by more than 1e16 (a receiver on the line's extension whose offset from it is the
+    rounding of a rotated frame).
     """
     a, b = light.start, light.end
     vh, vl = _two_sum(np.broadcast_to(a, p.shape), -p)        # a − p exactly [m]
     eh, el = _two_sum(b, -a)                                   # b − a exactly [m]
-    cross = []
+    cross, err = [], np.zeros(p.shape[0])
     for i, j in ((1, 2), (2, 0), (0, 1)):
         x = _dd_mul(eh[i], el[i], vh[:, j], vl[:, j])
         y = _dd_mul(eh[j], el[j], vh[:, i], vl[:, i])
         h, lo = _dd_sub(*x, *y)
         cross.append(h + lo)
+        err += 8.0 * EPS * ((np.abs(x[1]) + np.abs(y[1])) + EPS * (np.abs(x[0]) + np.abs(y[0])))
     cross = np.stack(cross, -1)
     length = float(np.linalg.norm(b - a))
     x_len = np.linalg.norm(cross, axis=-1)                     # ρ L [m²]
@@ -748,24 +753,29 @@ def _line_geometry(light: Any, p: FloatArray) -> dict[str, FloatArray]:
     u = (b - a) / length
     sa = v1 @ u                                                # along-line coordinates [m]
     sb = v2 @ u
-    return {"rho": x_len / length, "X": x_len, "L": np.full(p.shape[0], length), "r1": r1,
-            "r2": r2, "C": np.einsum("ij,ij->i", v1, v2), "sa": sa, "sb": sb, "v1": v1}
+    return {"rho": x_len / length, "X": x_len, "X_err": err, "L": np.full(p.shape[0], length),
+            "r1": r1, "r2": r2, "C": np.einsum("ij,ij->i", v1, v2), "sa": sa, "sb": sb,
+            "v1": v1}
 
 
 def _line_bound(light: Any, p: FloatArray) -> FloatArray:
-    """Bound per unit strength for a line light (see :func:`bound`)."""
+    """Bound per unit strength for a line light (see :func:`bound`), with ρ L widened by the
+    rounding of its own evaluation (``X_err`` of :func:`_line_geometry`) on the side that makes
+    the bound larger."""
     g = _line_geometry(light, p)
-    rho, x_len, length, r1, r2, c = g["rho"], g["X"], g["L"], g["r1"], g["r2"], g["C"]
+    x_len, length, r1, r2, c = g["X"], g["L"], g["r1"], g["r2"], g["C"]
+    x_lo = np.maximum(x_len - g["X_err"], 0.0)
+    rho_up, rho_lo = (x_len + g["X_err"]) / length, x_lo / length
     rr = r1 * r2
     if light.profile == "isotropic":
         # 2 sin(δ/2)/ρ = L / (r1 r2 cos(δ/2)), r1 r2 (1 + cos δ) = r1 r2 + v1·v2, or, when
         # v1·v2 < 0 (that sum cancels), (ρ L)² / (r1 r2 − v1·v2).
-        q = np.where(c >= 0.0, rr + c, x_len * x_len / np.where(c >= 0.0, 1.0, rr - c))
+        q = np.where(c >= 0.0, rr + c, x_lo * x_lo / np.where(c >= 0.0, 1.0, rr - c))
         with np.errstate(divide="ignore"):
             return length * np.sqrt(2.0 / (rr * q))
-    # ρ ∫ ds/r³ over the whole segment, with the sum free of cancellation: both ends on one
-    # side of the foot → L (s1 + s2)/(r1 r2 (s2 r1 + s1 r2)) (ends mirrored to s ≥ 0);
-    # across the foot → (s2/r2 − s1/r1)/ρ, a sum of two non-negative terms.
+    # ∫ ds/r³ over the whole segment, with the sum free of cancellation: both ends on one side
+    # of the foot → L (s1 + s2)/(r1 r2 (s2 r1 + s1 r2)) (ends mirrored to s ≥ 0), free of ρ;
+    # across the foot → (s2/r2 − s1/r1)/ρ², a sum of two non-negative terms.
     sa, sb = g["sa"], g["sb"]
     mirror = sb <= 0.0
     lo = np.where(mirror, -sb, sa)
@@ -774,16 +784,17 @@ def _line_bound(light: Any, p: FloatArray) -> FloatArray:
     rhi = np.where(mirror, r1, r2)
     same = lo >= 0.0
     with np.errstate(divide="ignore", invalid="ignore"):
-        one_side = rho * length * (lo + hi) / (rr * (hi * rlo + lo * rhi))
-        across = (sb / r2 - sa / r1) / rho
-    rho_i3 = np.where(same, one_side, across)
+        one_side = length * (lo + hi) / (rr * (hi * rlo + lo * rhi))
+        across = (sb / r2 - sa / r1) / (rho_lo * rho_lo)
+    i3 = np.where(same, one_side, across)
     if light.profile == "lambertian":
         # E ≤ Le w |c_L| ∫ c/r⁴ ds ≤ Le w |c_L| ∫ ds/r³ with |c_L| = |n_L·(p − a)| ≤ ρ; c_L is
         # known to 32 eps |p − a| (the strip normal and the difference are each rounded).
         c_l = np.abs(g["v1"] @ light.normal) + 32.0 * EPS * r1
-        fraction = np.minimum(1.0, np.divide(c_l, rho, out=np.ones_like(rho), where=rho > 0.0))
-        return light.width * rho_i3 * fraction
-    return 2.0 * light.radius * rho_i3
+        with np.errstate(invalid="ignore"):
+            return light.width * np.minimum(rho_up, c_l) * i3
+    with np.errstate(invalid="ignore"):
+        return 2.0 * light.radius * rho_up * i3
 
 
 def _planar_bound(normal: FloatArray, centre: FloatArray, reach: float, area: float,
