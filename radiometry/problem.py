@@ -350,9 +350,21 @@ _FIELD_ALIASES = {"normal_irradiance": "irradiance", "cutoff": "cutoff_deg",
                   "penumbra": "penumbra_deg"}
 
 
+#: numpy's repr of a vector in a light's own message, ``array([ 0. ,  0.5])``: shown as a list.
+_ARRAY_REPR = re.compile(r"array\((\[[^()]*\])(?:, dtype=\w+)?\)")
+
+
+def _plain_array(m: re.Match[str]) -> str:
+    """``array([ 0. ,  0.5])`` as ``[0.0, 0.5]`` (the file's notation, not numpy's)."""
+    try:
+        return repr([float(x) for x in m.group(1).strip("[] ").replace(",", " ").split()])
+    except ValueError:  # nested or not numbers: keep the brackets, drop the numpy wrapper
+        return m.group(1)
+
+
 def _reraise(err: ValueError, table: _Table) -> ProblemError:
     """A light's or surface's own ValueError, with the file and the best field in front."""
-    message = str(err)
+    message = _ARRAY_REPR.sub(_plain_array, str(err))
     m = _OWNER_FIELD.match(message)
     key = _FIELD_ALIASES.get(m.group(1), m.group(1)) if m else None
     where = table.field(key) if key is not None and table.has(key) else table.where

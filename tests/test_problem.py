@@ -448,3 +448,13 @@ def test_strip_light_at_the_coordinate_limit_is_still_exact():
     expected = 0.5 * math.pi * (1.0 + 0.5 / math.sqrt(1.25))
     # 8 ulps: the closed form and the reference each round a handful of operations.
     np.testing.assert_allclose(e, [expected], rtol=8 * 2.0**-53)
+
+
+def test_a_lights_own_refusal_shows_vectors_as_lists_not_numpy_reprs():
+    table = {"kind": "line", "profile": "lambertian", "start": [0, 0, 1], "end": [1, 0, 1],
+             "normal": [0.5, 0.5, -0.7071067811865476], "width": 0.1, "radiance": 1}
+    with pytest.raises(ProblemError) as info:
+        parse_light(table, "lights[0]", "3d", "f.toml")
+    text = str(info.value)
+    assert text.startswith("f.toml: lights[0].normal: LineLight.normal must be perpendicular")
+    assert "array(" not in text and "got [0.5, 0.5, -0.70710678]" in text, text
