@@ -211,3 +211,14 @@ def test_the_command_line_refuses_a_billion_points_in_one_line(tmp_path):
     assert lines[0].startswith(f"radiometry: error: {path}: output.s.num: 1000000000 output "
                                f"points need 72000000000 bytes")
     assert "8 GB of memory" in lines[0]
+
+
+def test_the_memory_benchmark_measures_a_child_and_writes_its_problems(tmp_path):
+    from radiometry.bench import memory
+
+    path = memory._problem(tmp_path, "disk.toml", 1234, "table", (0.0, 2.0))
+    scene = load_problem(path)
+    assert scene.output.s.size == 1234 and scene.output.surface == "table"
+    run = memory._child(["-c", "import numpy; b = bytearray(200 * 2 ** 20); print('ok')"])
+    assert run["status"] == 0 and run["stdout"].strip() == "ok"
+    assert run["peak"] > 200 * 2 ** 20 and run["cpu"] > 0.0 and run["wall"] >= run["cpu"] / 8
