@@ -747,8 +747,8 @@ def _output(data: Any, path: str, mode: str, surfaces: tuple[Surface, ...],
     return Output(name, s, None)
 
 
-#: float64 values a Result holds per output point besides its six quantities: s and the
-#: point's coordinates (2 or 3).
+#: Quantities a Result holds per output point and channel (E_direct … err_est), besides s and
+#: the point's coordinates.
 _QUANTITIES_PER_POINT = 6
 
 
