@@ -6,6 +6,7 @@ works row-wise without Python loops.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -16,6 +17,10 @@ __all__ = [
     "UNIT_ROUNDING",
     "UNIT_TOLERANCE",
     "as_vector",
+    "as_position",
+    "as_direction",
+    "MAX_COORDINATE",
+    "MAX_DELTA_COORDINATE",
     "dot",
     "cross2",
     "norm",
@@ -43,6 +48,47 @@ def as_vector(value: ArrayLike, dim: int | Sequence[int], owner: str, field: str
                          f"got {value!r}")
     if not np.all(np.isfinite(v)):
         raise ValueError(f"{owner}.{field} must be finite, got {value!r}")
+    return v
+
+
+#: Largest |coordinate| [m] of a light's position, end, centre, corner, vertex or edge. The
+#: closed forms multiply squared lengths (|a|² |b|² overflows float64 from about 1e77 m): beyond
+#: this a light is refused by name instead of answering NaN or a wrong number with overflow
+#: warnings. The problem loader's limit (radiometry.problem.MAX_LENGTH) is the same.
+MAX_COORDINATE = 1e50
+#: The same for a point or spot light's position: their closed forms square one distance only
+#: (d² overflows from 1.3e154 m), and they are tested to 1e140 m.
+MAX_DELTA_COORDINATE = 1e150
+
+
+def as_position(value: ArrayLike, dim: int | Sequence[int], owner: str, field: str,
+                limit: float = MAX_COORDINATE) -> FloatArray:
+    """:func:`as_vector` of a position or an edge [m], within ±``limit``."""
+    v = as_vector(value, dim, owner, field)
+    if np.any(np.abs(v) > limit):
+        raise ValueError(f"{owner}.{field} coordinates must be within ±{limit:g} m "
+                         f"(beyond that squared distances overflow float64), got {v.tolist()}")
+    return v
+
+
+#: A direction whose largest component lies outside 2^±DIRECTION_EXPONENT is scaled by a power
+#: of two into [0.5, 1) before use: its squares and products then neither overflow nor underflow.
+DIRECTION_EXPONENT = 256
+
+
+def as_direction(value: ArrayLike, dim: int | Sequence[int], owner: str, field: str
+                 ) -> FloatArray:
+    """:func:`as_vector` of a direction (a light's axis, a face's normal): non-zero, and any
+    finite length accepted. A vector with components beyond 2^±256 (1e±77) is scaled by a
+    power of two (exact, the direction unchanged); others are returned as given, bit for bit.
+    """
+    v = as_vector(value, dim, owner, field)
+    big = float(np.max(np.abs(v)))
+    if big == 0.0:
+        raise ValueError(f"{owner}.{field} must be a non-zero vector, got {v.tolist()}")
+    exponent = math.frexp(big)[1]
+    if abs(exponent) > DIRECTION_EXPONENT:
+        v = np.ldexp(v, -exponent)   # by a power of two: no rounding
     return v
 
 

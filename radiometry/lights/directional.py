@@ -38,7 +38,7 @@ from radiometry.exact import dot_difference
 from radiometry.lights import _compiled, _compiled_delta
 from radiometry.lights.base import apply_spectrum, receiver_rule, spectrum
 from radiometry.lights.point import CHUNK, GRAZING, row_sum, run_in_blocks
-from radiometry.vectors import as_vector
+from radiometry.vectors import as_direction
 
 __all__ = ["DirectionalLight"]
 
@@ -79,7 +79,7 @@ class DirectionalLight:
 
     def __init__(self, direction: ArrayLike, irradiance: ArrayLike,
                  color: ArrayLike = 1.0) -> None:
-        raw = as_vector(direction, 3, "DirectionalLight", "direction")
+        raw = as_direction(direction, 3, "DirectionalLight", "direction")
         length = float(np.linalg.norm(raw))
         if not length > 0.0 or not np.isfinite(length):
             raise ValueError(f"DirectionalLight.direction must be a non-zero vector, "

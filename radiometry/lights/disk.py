@@ -127,7 +127,7 @@ from radiometry.lights import _compiled
 from radiometry.lights.base import apply_spectrum, check_sides, positive, receiver_rule, spectrum
 from radiometry.lights.point import map_blocks
 from radiometry.lights.polygon import PLANE_ULPS, plane_frame, to_frame
-from radiometry.vectors import as_vector
+from radiometry.vectors import as_direction, as_position
 
 __all__ = ["DiskLight", "FAR_FIELD_RATIO", "CANCELLATION_LIMIT"]
 
@@ -234,11 +234,9 @@ class DiskLight:
     dim: ClassVar[int] = 3
 
     def __post_init__(self) -> None:
-        c = as_vector(self.center, 3, "DiskLight", "center")
-        nl = as_vector(self.normal, 3, "DiskLight", "normal")
-        length = float(np.linalg.norm(nl))
-        if not length > 0.0:
-            raise ValueError(f"DiskLight.normal must be non-zero, got {nl.tolist()}")
+        c = as_position(self.center, 3, "DiskLight", "center")
+        nl = as_direction(self.normal, 3, "DiskLight", "normal")
+        length = float(np.linalg.norm(nl))  # > 0 and finite: as_direction scaled it
         object.__setattr__(self, "center", c)
         object.__setattr__(self, "normal", nl / length)
         object.__setattr__(self, "radius", positive(self.radius, "DiskLight", "radius"))

@@ -96,7 +96,7 @@ from radiometry.exact import cross_difference, two_sum
 from radiometry.lights import _compiled, _compiled_line
 from radiometry.lights.base import apply_spectrum, check_sides, positive, receiver_rule, spectrum
 from radiometry.lights.point import map_blocks
-from radiometry.vectors import as_vector
+from radiometry.vectors import as_direction, as_position
 
 __all__ = ["LineLight", "PROFILES"]
 
@@ -201,8 +201,8 @@ class LineLight:
     dim: ClassVar[int] = 3
 
     def __post_init__(self) -> None:
-        a = as_vector(self.start, 3, "LineLight", "start")
-        b = as_vector(self.end, 3, "LineLight", "end")
+        a = as_position(self.start, 3, "LineLight", "start")
+        b = as_position(self.end, 3, "LineLight", "end")
         if not np.linalg.norm(b - a) > 0.0:
             raise ValueError(f"LineLight.end must differ from LineLight.start (zero length), "
                              f"got start = end = {a.tolist()}")
@@ -245,7 +245,7 @@ class LineLight:
 
     def _checked_normal(self, a: NDArray[np.float64], b: NDArray[np.float64]
                         ) -> NDArray[np.float64]:
-        v = as_vector(self.normal, 3, "LineLight", "normal")
+        v = as_direction(self.normal, 3, "LineLight", "normal")
         length = float(np.linalg.norm(v))
         if not length > 0.0:
             raise ValueError(f"LineLight.normal must be a non-zero vector, got {self.normal!r}")

@@ -48,7 +48,7 @@ from numpy.typing import ArrayLike, NDArray
 from radiometry.exact import dot_difference
 from radiometry.lights import _compiled, _compiled_delta
 from radiometry.lights.base import apply_spectrum, receiver_rule, spectrum
-from radiometry.vectors import as_vector
+from radiometry.vectors import MAX_DELTA_COORDINATE, as_position
 
 __all__ = ["PointLight"]
 
@@ -287,8 +287,8 @@ class PointLight:
     dim: ClassVar[int] = 3
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", as_vector(self.position, 3, "PointLight",
-                                                       "position"))
+        object.__setattr__(self, "position", as_position(self.position, 3, "PointLight",
+                                                       "position", MAX_DELTA_COORDINATE))
         object.__setattr__(self, "attenuation",
                            parse_attenuation(self.attenuation, "PointLight"))
         object.__setattr__(self, "_spectrum",

@@ -105,7 +105,7 @@ from numpy.typing import ArrayLike, NDArray
 from radiometry.lights import _compiled
 from radiometry.lights.base import apply_spectrum, check_sides, receiver_rule, spectrum
 from radiometry.lights.point import map_blocks, run_in_blocks
-from radiometry.vectors import as_vector
+from radiometry.vectors import MAX_COORDINATE, as_position
 
 __all__ = ["PolygonLight", "RectLight", "PLANARITY_RTOL", "FAR_FIELD_RATIO"]
 
@@ -188,6 +188,9 @@ def _polygon_geometry(vertices: ArrayLike, owner: str, field_name: str
         raise ValueError(f"{owner}.{field_name} needs at least 3 vertices, got {v.shape[0]}")
     if not np.all(np.isfinite(v)):
         raise ValueError(f"{owner}.{field_name} must be finite, got {v.tolist()}")
+    if np.any(np.abs(v) > MAX_COORDINATE):
+        raise ValueError(f"{owner}.{field_name} coordinates must be within ±{MAX_COORDINATE:g} m "
+                         f"(beyond that squared distances overflow float64), got {v.tolist()}")
     rel = v - v[0]
     centroid = v.mean(axis=0)
     diameter = float(np.max(np.linalg.norm(rel[:, None, :] - rel[None, :, :], axis=-1)))
@@ -947,9 +950,9 @@ class RectLight:
     dim: ClassVar[int] = 3
 
     def __post_init__(self) -> None:
-        c = as_vector(self.corner, 3, "RectLight", "corner")
-        e1 = as_vector(self.edge1, 3, "RectLight", "edge1")
-        e2 = as_vector(self.edge2, 3, "RectLight", "edge2")
+        c = as_position(self.corner, 3, "RectLight", "corner")
+        e1 = as_position(self.edge1, 3, "RectLight", "edge1")
+        e2 = as_position(self.edge2, 3, "RectLight", "edge2")
         l1, l2 = float(np.linalg.norm(e1)), float(np.linalg.norm(e2))
         if not l1 > 0.0:
             raise ValueError(f"RectLight.edge1 must be non-zero, got {e1.tolist()}")
@@ -970,8 +973,8 @@ class RectLight:
     def from_power(cls, power: ArrayLike, corner: ArrayLike, edge1: ArrayLike, edge2: ArrayLike,
                    sides: str = "front", color: ArrayLike = 1.0) -> RectLight:
         """Rectangle emitting the flux ``power`` [W]: Φ = π Le |e1 × e2| per emitting face."""
-        e1 = as_vector(edge1, 3, "RectLight", "edge1")
-        e2 = as_vector(edge2, 3, "RectLight", "edge2")
+        e1 = as_position(edge1, 3, "RectLight", "edge1")
+        e2 = as_position(edge2, 3, "RectLight", "edge2")
         area = float(np.linalg.norm(np.cross(e1, e2)))
         if not area > 0.0:
             raise ValueError(f"RectLight has zero area: edge1 = {e1.tolist()}, "

@@ -70,7 +70,7 @@ from radiometry.exact import cross_norm2_difference, dot_difference
 from radiometry.lights import _compiled, _compiled_delta
 from radiometry.lights.base import apply_spectrum, receiver_rule, spectrum
 from radiometry.lights.point import GRAZING, delta_irradiance, parse_attenuation, row_sum
-from radiometry.vectors import as_vector
+from radiometry.vectors import MAX_DELTA_COORDINATE, as_direction, as_position
 
 __all__ = ["SpotLight"]
 
@@ -196,8 +196,9 @@ class SpotLight:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "position", as_vector(self.position, 3, "SpotLight", "position"))
-        raw = as_vector(self.direction, 3, "SpotLight", "direction")
+        set_(self, "position", as_position(self.position, 3, "SpotLight", "position",
+                                           MAX_DELTA_COORDINATE))
+        raw = as_direction(self.direction, 3, "SpotLight", "direction")
         length = float(np.linalg.norm(raw))
         if not length > 0.0 or not np.isfinite(length):
             raise ValueError(f"SpotLight.direction must be a non-zero vector, "

@@ -48,7 +48,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from radiometry.lights.base import apply_spectrum, check_sides, positive, receiver_rule, spectrum
 from radiometry.lights.point import map_blocks
-from radiometry.vectors import as_vector, norm
+from radiometry.vectors import MAX_COORDINATE, as_position, as_vector, norm
 
 __all__ = ["StripLight"]
 
@@ -58,11 +58,6 @@ FloatArray = NDArray[np.float64]
 #: interpreter lock held, stays small beside the work when two threads share the blocks (65536
 #: measured best, against 8192–262144).
 _BLOCK = 65536
-#: Largest |coordinate| [m] of an endpoint. The closed form multiplies two lengths
-#: (|a|² |b|² from about 1e77 m overflows float64): beyond this a strip is refused by name rather
-#: than answered with NaN or a wrong number and overflow warnings. The problem loader's own limit
-#: (radiometry.problem.MAX_LENGTH) is the same.
-MAX_COORDINATE = 1e50
 
 
 @dataclass(frozen=True)
@@ -102,13 +97,8 @@ class StripLight:
     dim: ClassVar[int] = 2
 
     def __post_init__(self) -> None:
-        a = as_vector(self.start, 2, "StripLight", "start")
-        b = as_vector(self.end, 2, "StripLight", "end")
-        for name, v in (("start", a), ("end", b)):
-            if np.any(np.abs(v) > MAX_COORDINATE):
-                raise ValueError(f"StripLight.{name} coordinates must be within "
-                                 f"±{MAX_COORDINATE:g} m (beyond that the closed form overflows "
-                                 f"float64), got {v.tolist()}")
+        a = as_position(self.start, 2, "StripLight", "start")
+        b = as_position(self.end, 2, "StripLight", "end")
         if not norm(b - a) > 0.0:
             raise ValueError(f"StripLight has zero length: start = end = {a.tolist()}")
         object.__setattr__(self, "start", a)
@@ -122,7 +112,7 @@ class StripLight:
     def from_center(cls, center: ArrayLike, length: float, tilt_deg: float,
                     **kwargs: object) -> StripLight:
         """Strip of ``length`` [m] centred at ``center`` [m], tilted by ``tilt_deg`` [°] from +x."""
-        c = as_vector(center, 2, "StripLight", "center")
+        c = as_position(center, 2, "StripLight", "center")
         half = positive(length, "StripLight", "length") / 2.0
         if half > MAX_COORDINATE:
             raise ValueError(f"StripLight.length must be at most {2 * MAX_COORDINATE:g} m "

@@ -117,7 +117,7 @@ def test_disk_light_reference_set_covers_the_stress_cases():
 
 
 @pytest.mark.parametrize(("kwargs", "match"), [
-    ({"normal": [0, 0, 0]}, "DiskLight.normal must be non-zero"),
+    ({"normal": [0, 0, 0]}, "DiskLight.normal must be a non-zero vector"),
     ({"radius": 0.0}, "DiskLight.radius must be a finite number > 0"),
     ({"radius": -1.0}, "DiskLight.radius"),
     ({"radius": np.nan}, "DiskLight.radius"),
