@@ -9,8 +9,10 @@ or smooth edge, 1 − cos θ by the cross product in double-double for narrow co
 repeated squaring for integer exponents up to 64, a square root for 1/2, the C library's pow
 otherwise, as numpy's power where it does not use SVML on AVX-512), and the distance law. The
 arithmetic is float64 in the numpy order, without fused multiply-adds or reassociation
-(numba's default, no ``fastmath``), so the two paths give the same bits. Without numba
-installed, ``AVAILABLE`` is False and nothing here is used.
+(numba's default, no ``fastmath``), so the two paths differ only where a math library's pow
+does (numpy's SVML pow on AVX-512 is up to 4 ulps from the C library's); the tests compare them
+within each formula's rounding bound in ulps (tests/lights/test_delta_compiled.py). Without
+numba installed, ``AVAILABLE`` is False and nothing here is used.
 """
 
 from __future__ import annotations
