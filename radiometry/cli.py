@@ -328,9 +328,11 @@ def _print_warnings(path: str, caught: list[warnings.WarningMessage],
                     skip_tolerance: bool) -> None:
     """Each distinct warning as one line on stderr; the tolerance warning is said once, by the
     caller, when ``skip_tolerance``."""
+    from radiometry.quadrature import RadiometryIntegrationWarning
+
     seen = set()
     for w in caught:
-        if skip_tolerance and type(w.message).__name__ == "RadiometryIntegrationWarning":
+        if skip_tolerance and issubclass(w.category, RadiometryIntegrationWarning):
             continue
         text = " ".join(str(w.message).split())
         if text not in seen:

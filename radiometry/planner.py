@@ -311,7 +311,7 @@ def thin_strip_note(light: Any, surface: Any) -> str | None:
     integrates exactly along the length and takes the width as infinitesimal, so it is off the
     exact w × L rectangle by about THIN_STRIP_COEFFICIENT · (w / d)² relative at distance d.
     """
-    if type(light).__name__ != "LineLight" or getattr(light, "profile", "") != "lambertian":
+    if getattr(light, "profile", "") != "lambertian":  # only line lights have profiles
         return None
     w = float(light.width)
     ends = np.array([light.start, light.end], dtype=np.float64) - surface.origin[None, :]

@@ -807,7 +807,7 @@ def output_too_large(n: int, dim: int, rgb: bool) -> str | None:
 def scene_is_rgb(surfaces: tuple[Surface, ...], lights: tuple[Any, ...]) -> bool:
     """Whether a scene's answer has three channels: an RGB albedo or an RGB light."""
     return (any(np.ndim(x.albedo) == 1 for x in surfaces)
-            or any(np.ndim(getattr(lt, "_spectrum", 0.0)) == 1 for lt in lights))
+            or any(np.ndim(getattr(lt, "spectrum", 0.0)) == 1 for lt in lights))
 
 
 def s_off_surface(surface: Surface, s: NDArray[np.float64]) -> str | None:

@@ -851,7 +851,7 @@ def irradiance(light: Any, points: ArrayLike, normals: ArrayLike, method: str = 
         raise ValueError(f"quadrature.irradiance.samples must be an integer >= 2, got {samples!r}")
     dim = getattr(light, "dim", 3)
     p, n, undefined = receivers(points, normals, dim=dim, owner="quadrature.irradiance")
-    spec = np.asarray(light._spectrum, dtype=np.float64)
+    spec = np.asarray(light.spectrum, dtype=np.float64)
 
     if getattr(light, "is_delta", False):
         value = np.asarray(light.irradiance(p, n), dtype=np.float64)

@@ -40,7 +40,7 @@ class StandInDisk:
     normal: tuple
     radius: float
     sides: str = "front"
-    _spectrum: np.ndarray = field(default_factory=lambda: np.array(1.0))
+    spectrum: np.ndarray = field(default_factory=lambda: np.array(1.0))
     is_delta = False
     dim = 3
 
@@ -532,7 +532,7 @@ def test_quadrature_invalid_arguments_raise_naming_the_argument(kwargs, match):
 def test_quadrature_unknown_light_type_raises():
     @dataclass(frozen=True)
     class Lamp:
-        _spectrum: float = 1.0
+        spectrum: float = 1.0
 
     with pytest.raises(ValueError, match="no parametrisation for light type 'Lamp'"):
         quad.irradiance(Lamp(), [[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]])

@@ -920,7 +920,7 @@ def bound(light: Any, p: FloatArray, n: FloatArray) -> FloatArray:
     # form by a factor between 1 and (1 + ε)² (terms of degree 0, 1 and 2 in n, e.g. an endpoint
     # placed exactly on the horizon, or 1 − cos δ = sin²δ/(1 + cos δ)): allow 1 + 4ε.
     b = _unit_bound(light, p, n) * (1.0 + 4.0 * np.abs(np.linalg.norm(n, axis=-1) - 1.0))
-    s = np.asarray(light._spectrum, dtype=np.float64)
+    s = np.asarray(light.spectrum, dtype=np.float64)
     if s.ndim == 0:
         return b * float(s)
     return b[:, None] * s[None, :]

@@ -145,7 +145,7 @@ def _sensitivity(ref: Callable[[list, list], Any], p: np.ndarray, n: np.ndarray,
     """The 30-digit value at (p, n), and the largest relative change of it when one coordinate
     of p or n moves by one ulp: the answer's own sensitivity to the rounding of its inputs,
     below which no float64 method can be held."""
-    strength = float(np.max(np.asarray(light._spectrum)))
+    strength = float(np.max(np.asarray(light.spectrum)))
     base = float(ref(p.tolist(), n.tolist())) * strength
     worst = 0.0
     for which in (0, 1):
@@ -240,7 +240,7 @@ def _reference_compare(light: Any, kind: str, p: np.ndarray, n: np.ndarray) -> s
     if ref is None:
         return None
     exact = np.asarray(light.irradiance(p, n), dtype=np.float64)
-    strength = float(np.max(np.asarray(light._spectrum)))
+    strength = float(np.max(np.asarray(light.spectrum)))
     values = np.array([float(ref(p[i].tolist(), n[i].tolist())) for i in range(len(p))])
     values *= strength
     rel = np.abs(exact - values) / np.abs(values)

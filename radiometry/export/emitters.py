@@ -93,7 +93,7 @@ Primitive = AreaPolygon | AreaDisk | Tube | PointSource | SpotSource | DistantSo
 
 
 def _rgb(light: object) -> NDArray[np.float64]:
-    return np.broadcast_to(np.asarray(light._spectrum, dtype=np.float64), (3,)).copy()
+    return np.broadcast_to(np.asarray(light.spectrum, dtype=np.float64), (3,)).copy()
 
 
 def _faces(vertices: NDArray[np.float64], sides: str) -> list[NDArray[np.float64]]:

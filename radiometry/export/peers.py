@@ -132,7 +132,7 @@ def _rgb_or_scalar(values: NDArray[np.float64], rgb: bool) -> NDArray[np.float64
 
 
 def _is_rgb(scene) -> bool:
-    return any(np.ndim(getattr(light, "_spectrum", 0.0)) for light in scene.lights) or any(
+    return any(np.ndim(getattr(light, "spectrum", 0.0)) for light in scene.lights) or any(
         np.ndim(s.albedo) for s in scene.surfaces)
 
 

@@ -10,6 +10,7 @@ A light is a frozen dataclass with
   coordinate gets NaN ("undefined in, NaN out");
 * ``power()``: total radiant flux [W] (for 2D lights, infinite along z: flux per unit length
   [W m^-1]), a float or an RGB array of shape (3,);
+* ``spectrum``: its strength × colour, shape () or (3,) (what :func:`apply_spectrum` applies);
 * ``is_delta``: True when the light has no extent (point, spot, directional);
 * ``dim``: 3, or 2 for lights of the 2D (z-invariant) mode.
 
@@ -51,6 +52,9 @@ class Light(Protocol):
 
     is_delta: ClassVar[bool]
     dim: ClassVar[int]
+    #: Strength × colour, shape () or (3,): what multiplies the unit-strength irradiance (the
+    #: intensity [W sr^-1], radiance [W m^-2 sr^-1] or irradiance [W m^-2] of the light).
+    spectrum: NDArray[np.float64]
 
     def irradiance(self, points: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
         """Irradiance [W m^-2], shape (N,) or (N, 3), at points (N, d) [m] with unit normals."""

@@ -70,7 +70,7 @@ class DirectionalLight:
     direction: FloatArray
     normal_irradiance: ArrayLike
     color: ArrayLike = 1.0
-    _spectrum: FloatArray = field(init=False, repr=False, compare=False)
+    spectrum: FloatArray = field(init=False, repr=False, compare=False)
     _raw_direction: FloatArray = field(init=False, repr=False, compare=False)
     _raw_length: float = field(init=False, repr=False, compare=False)
 
@@ -89,7 +89,7 @@ class DirectionalLight:
         object.__setattr__(self, "color", color)
         object.__setattr__(self, "_raw_direction", raw)
         object.__setattr__(self, "_raw_length", length)
-        object.__setattr__(self, "_spectrum", spectrum(irradiance, color, "DirectionalLight",
+        object.__setattr__(self, "spectrum", spectrum(irradiance, color, "DirectionalLight",
                                                        "irradiance"))
 
     @classmethod
@@ -116,7 +116,7 @@ class DirectionalLight:
 
         Independent of position; exactly 0 on faces turned away from the beam (d·n >= 0).
         """
-        return apply_spectrum(self._unit_irradiance(n), self._spectrum)
+        return apply_spectrum(self._unit_irradiance(n), self.spectrum)
 
     def _unit_irradiance(self, n: FloatArray) -> FloatArray:
         """max(−d·n, 0) for E⊥ = 1, shape (N,)."""

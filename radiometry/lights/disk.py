@@ -225,7 +225,7 @@ class DiskLight:
     radiance: ArrayLike = 1.0
     sides: str = "front"
     color: ArrayLike = 1.0
-    _spectrum: FloatArray = field(init=False, repr=False, compare=False)
+    spectrum: FloatArray = field(init=False, repr=False, compare=False)
     _frame: FloatArray = field(init=False, repr=False, compare=False)
     _axis: tuple[FloatArray, FloatArray] = field(init=False, repr=False, compare=False)
     _given_normal: FloatArray = field(init=False, repr=False, compare=False)
@@ -241,7 +241,7 @@ class DiskLight:
         object.__setattr__(self, "normal", nl / length)
         object.__setattr__(self, "radius", positive(self.radius, "DiskLight", "radius"))
         check_sides(self.sides, "DiskLight")
-        object.__setattr__(self, "_spectrum",
+        object.__setattr__(self, "spectrum",
                            spectrum(self.radiance, self.color, "DiskLight", "radiance"))
         object.__setattr__(self, "_frame", plane_frame(self.normal))
         # The axis to ~1e-32 from the normal as given (the stored unit normal is its rounding).
@@ -266,7 +266,7 @@ class DiskLight:
     def power(self) -> float | FloatArray:
         """Flux [W]: π Le · π R² per emitting face."""
         faces = 2.0 if self.sides == "both" else 1.0
-        p = np.pi * self.area * faces * self._spectrum
+        p = np.pi * self.area * faces * self.spectrum
         return float(p) if p.ndim == 0 else p
 
     @receiver_rule(3, "DiskLight.irradiance")
@@ -296,10 +296,10 @@ class DiskLight:
             rows = np.flatnonzero(redo)
             if rows.size:
                 e[rows] = chunk(p[rows], n[rows])
-            return apply_spectrum(np.maximum(e, 0.0), self._spectrum)
+            return apply_spectrum(np.maximum(e, 0.0), self.spectrum)
 
         e = map_blocks(chunk, p, n, _CHUNK)
-        return apply_spectrum(e, self._spectrum)
+        return apply_spectrum(e, self.spectrum)
 
     def _horizon_gap(self, p: FloatArray, n: FloatArray) -> tuple[FloatArray, FloatArray]:
         """:func:`horizon_gap` for this disk [m]."""

@@ -193,7 +193,7 @@ class LineLight:
     radius: float | None = None
     sides: str = "front"
     color: ArrayLike = 1.0
-    _spectrum: NDArray[np.float64] = field(init=False, repr=False, compare=False)
+    spectrum: NDArray[np.float64] = field(init=False, repr=False, compare=False)
     _scale: float = field(init=False, repr=False, compare=False)
     _frame: tuple = field(init=False, repr=False, compare=False)
 
@@ -220,7 +220,7 @@ class LineLight:
                 raise ValueError(f"LineLight.{name} is not used by the {self.profile!r} profile, "
                                  f"got {value!r}")
         strength = "intensity_per_length" if self.profile == "isotropic" else "radiance"
-        object.__setattr__(self, "_spectrum",
+        object.__setattr__(self, "spectrum",
                            spectrum(getattr(self, strength), self.color, "LineLight", strength))
         scale = 1.0
         if self.profile == "lambertian":
@@ -288,7 +288,7 @@ class LineLight:
         Isotropic 4π I' L; Lambertian strip π Le w L per emitting face; cylinder (lateral
         surface 2π R L of radiance Le, each element sending π Le dA) 2π² R L Le.
         """
-        p = _unit_power(self) * self._spectrum
+        p = _unit_power(self) * self.spectrum
         return float(p) if p.ndim == 0 else p
 
     @receiver_rule(3, "LineLight.irradiance")
@@ -305,11 +305,11 @@ class LineLight:
             out = _compiled_line.line_irradiance(
                 p, n, self.start, self.end, self._frame, self.profile, self.sides, self._scale,
                 _CANCEL_RATIO, _SERIES_DELTA, _TINY, np.array(_G))
-            return apply_spectrum(out, self._spectrum)
+            return apply_spectrum(out, self.spectrum)
         # Blocks of receivers small enough for the ~40 temporaries to stay in cache: twice as
         # fast as one pass over 10^6 points (each block is still fully vectorised).
         out = map_blocks(self._unit_irradiance, p, n, _BLOCK)
-        return apply_spectrum(out, self._spectrum)
+        return apply_spectrum(out, self.spectrum)
 
     def _unit_irradiance(self, p: NDArray[np.float64], n: NDArray[np.float64]
                          ) -> NDArray[np.float64]:

@@ -281,7 +281,7 @@ class PointLight:
     intensity: ArrayLike
     color: ArrayLike = 1.0
     attenuation: str | tuple[float, float, float] = "inverse_square"
-    _spectrum: FloatArray = field(init=False, repr=False, compare=False)
+    spectrum: FloatArray = field(init=False, repr=False, compare=False)
 
     is_delta: ClassVar[bool] = True
     dim: ClassVar[int] = 3
@@ -291,7 +291,7 @@ class PointLight:
                                                        "position", MAX_DELTA_COORDINATE))
         object.__setattr__(self, "attenuation",
                            parse_attenuation(self.attenuation, "PointLight"))
-        object.__setattr__(self, "_spectrum",
+        object.__setattr__(self, "spectrum",
                            spectrum(self.intensity, self.color, "PointLight", "intensity"))
 
     @classmethod
@@ -302,7 +302,7 @@ class PointLight:
 
     def power(self) -> float | FloatArray:
         """Radiant flux [W]: Φ = 4π I (the attenuation model does not change what is emitted)."""
-        p = 4.0 * np.pi * self._spectrum
+        p = 4.0 * np.pi * self.spectrum
         return float(p) if p.ndim == 0 else p
 
     @receiver_rule(3, "PointLight.irradiance")
@@ -317,4 +317,4 @@ class PointLight:
             e = _compiled_delta.point_irradiance(p, n, self.position, GRAZING, self.attenuation)
         else:
             e = delta_irradiance(self.position, p, n, self.attenuation)
-        return apply_spectrum(e, self._spectrum)
+        return apply_spectrum(e, self.spectrum)

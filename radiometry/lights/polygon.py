@@ -291,7 +291,7 @@ class PolygonLight:
     radiance: ArrayLike = 1.0
     sides: str = "front"
     color: ArrayLike = 1.0
-    _spectrum: FloatArray = field(init=False, repr=False, compare=False)
+    spectrum: FloatArray = field(init=False, repr=False, compare=False)
     _normal: FloatArray = field(init=False, repr=False, compare=False)
     _area: float = field(init=False, repr=False, compare=False)
     _centroid: FloatArray = field(init=False, repr=False, compare=False)
@@ -313,7 +313,7 @@ class PolygonLight:
         object.__setattr__(self, "_radius", radius)
         object.__setattr__(self, "_loop", _Loop(v, normal, centroid, radius))
         check_sides(self.sides, owner)
-        object.__setattr__(self, "_spectrum",
+        object.__setattr__(self, "spectrum",
                            spectrum(self.radiance, self.color, owner, "radiance"))
 
     @classmethod
@@ -338,7 +338,7 @@ class PolygonLight:
     def power(self) -> float | FloatArray:
         """Flux [W]: π Le A per emitting face."""
         faces = 2.0 if self.sides == "both" else 1.0
-        p = np.pi * self._area * faces * self._spectrum
+        p = np.pi * self._area * faces * self.spectrum
         return float(p) if p.ndim == 0 else p
 
     @receiver_rule(3, "PolygonLight.irradiance")
@@ -347,7 +347,7 @@ class PolygonLight:
 
         Exactly 0 behind the receiver, in the polygon's plane and on its non-emitting side.
         """
-        return apply_spectrum(self._loop.unit_irradiance(p, n, self.sides), self._spectrum)
+        return apply_spectrum(self._loop.unit_irradiance(p, n, self.sides), self.spectrum)
 
 
 def plane_frame(normal: FloatArray) -> FloatArray:
@@ -944,7 +944,7 @@ class RectLight:
     sides: str = "front"
     color: ArrayLike = 1.0
     _polygon: PolygonLight = field(init=False, repr=False, compare=False)
-    _spectrum: FloatArray = field(init=False, repr=False, compare=False)
+    spectrum: FloatArray = field(init=False, repr=False, compare=False)
 
     is_delta: ClassVar[bool] = False
     dim: ClassVar[int] = 3
@@ -967,7 +967,7 @@ class RectLight:
             object.__setattr__(self, name, val)
         poly = PolygonLight(_rect_vertices(c, e1, e2), self.radiance, self.sides, self.color)
         object.__setattr__(self, "_polygon", poly)
-        object.__setattr__(self, "_spectrum", poly._spectrum)
+        object.__setattr__(self, "spectrum", poly.spectrum)
 
     @classmethod
     def from_power(cls, power: ArrayLike, corner: ArrayLike, edge1: ArrayLike, edge2: ArrayLike,

@@ -184,7 +184,7 @@ class SpotLight:
     penumbra_deg: float | None = None
     color: ArrayLike = 1.0
     attenuation: str | tuple[float, float, float] = "inverse_square"
-    _spectrum: FloatArray = field(init=False, repr=False, compare=False)
+    spectrum: FloatArray = field(init=False, repr=False, compare=False)
     _raw_direction: FloatArray = field(init=False, repr=False, compare=False)
     _raw_length: float = field(init=False, repr=False, compare=False)
     _w_cutoff: float = field(init=False, repr=False, compare=False)
@@ -222,7 +222,7 @@ class SpotLight:
                                  f"{min(cutoff, 90.0)!r}] degrees, got {self.penumbra_deg!r}")
             set_(self, "penumbra_deg", penumbra)
         set_(self, "attenuation", parse_attenuation(self.attenuation, "SpotLight"))
-        set_(self, "_spectrum", spectrum(self.intensity, self.color, "SpotLight", "intensity"))
+        set_(self, "spectrum", spectrum(self.intensity, self.color, "SpotLight", "intensity"))
         theta_c, delta = self.cutoff, self.penumbra
         if cutoff == 180.0:   # no cone: the edge quantities are unused
             set_(self, "_w_cutoff", 2.0)
@@ -269,7 +269,7 @@ class SpotLight:
 
     def power(self) -> float | FloatArray:
         """Radiant flux [W]: I ∫ cos^e θ S(θ) dω over the cone (closed form; see Notes)."""
-        p = self._solid_angle() * self._spectrum
+        p = self._solid_angle() * self.spectrum
         return float(p) if p.ndim == 0 else p
 
     def intensity_towards(self, directions: ArrayLike) -> FloatArray:
@@ -279,7 +279,7 @@ class SpotLight:
         r = np.linalg.norm(w, axis=1)
         weight = np.ones(w.shape[0])
         self._cone(d, r, self.position - d, weight)
-        return apply_spectrum(weight, self._spectrum)
+        return apply_spectrum(weight, self.spectrum)
 
     @receiver_rule(3, "SpotLight.irradiance")
     def irradiance(self, p: FloatArray, n: FloatArray) -> FloatArray:
@@ -299,7 +299,7 @@ class SpotLight:
                 self._w_cutoff, self._w_inner, self._band, self.exponent)
         else:
             e = delta_irradiance(self.position, p, n, self.attenuation, cone=self._cone)
-        return apply_spectrum(e, self._spectrum)
+        return apply_spectrum(e, self.spectrum)
 
     def _cone(self, d: FloatArray, r: FloatArray, p: FloatArray, c: FloatArray) -> None:
         """Multiply c (k,) in place by I(θ)/I for receivers p with d = position − p, r = |d|."""

@@ -91,7 +91,7 @@ class StripLight:
     sides: str = "front"
     opaque: bool = True
     color: ArrayLike = 1.0
-    _spectrum: NDArray[np.float64] = field(init=False, repr=False, compare=False)
+    spectrum: NDArray[np.float64] = field(init=False, repr=False, compare=False)
 
     is_delta: ClassVar[bool] = False
     dim: ClassVar[int] = 2
@@ -105,7 +105,7 @@ class StripLight:
         object.__setattr__(self, "end", b)
         check_sides(self.sides, "StripLight")
         object.__setattr__(self, "opaque", bool(self.opaque))
-        object.__setattr__(self, "_spectrum",
+        object.__setattr__(self, "spectrum",
                            spectrum(self.radiance, self.color, "StripLight", "radiance"))
 
     @classmethod
@@ -150,7 +150,7 @@ class StripLight:
     def power(self) -> float | NDArray[np.float64]:
         """Flux [W m^-1] along z: π Le · length per emitting face."""
         faces = 2.0 if self.sides == "both" else 1.0
-        p = np.pi * self.length * faces * self._spectrum
+        p = np.pi * self.length * faces * self.spectrum
         return float(p) if p.ndim == 0 else p
 
     @receiver_rule(2, "StripLight.irradiance")
@@ -161,7 +161,7 @@ class StripLight:
         """
         # Blocks that stay in cache: the formula makes ~30 temporaries per point.
         out = map_blocks(self._unit_irradiance, p, n, _BLOCK)
-        return apply_spectrum(out, self._spectrum)
+        return apply_spectrum(out, self.spectrum)
 
     def _unit_irradiance(self, p: NDArray[np.float64], n: NDArray[np.float64]
                          ) -> NDArray[np.float64]:

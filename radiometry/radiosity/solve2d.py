@@ -426,7 +426,7 @@ class Interreflection:
         sky_d = np.zeros(self.channels)
         u, wq, _ = gauss_legendre(60)
         for lt in self.lights:
-            spec = np.broadcast_to(lt._spectrum, (self.channels,))
+            spec = np.broadcast_to(lt.spectrum, (self.channels,))
             emitted += np.broadcast_to(lt.power(), (self.channels,))
             faces = {"front": [1.0], "back": [-1.0], "both": [1.0, -1.0]}[lt.sides]
             pts = lt.start[None, :] + (0.5 * (u + 1.0))[:, None] * (lt.end - lt.start)[None, :]
@@ -1153,7 +1153,7 @@ def solve_interreflection(surfaces: list[Surface], lights: list[StripLight],
     levels_for(tol)  # validates tol
     lights = _clip_lights(surfaces, lights)
     rgb = any(np.ndim(s.albedo) == 1 for s in surfaces) or \
-        any(np.ndim(lt._spectrum) == 1 for lt in lights)
+        any(np.ndim(lt.spectrum) == 1 for lt in lights)
     channels = 3 if rgb else 1
     scale = _scene_scale(surfaces, lights)
     # tol steers the discretisation by feedback: solve for the level tolerance

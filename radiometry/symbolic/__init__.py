@@ -159,7 +159,7 @@ def _describe_strips(scene: Any, surface: Any, lights: tuple[Any, ...]) -> str:
             raise ValueError(f"no closed form derivation for lights[{i}]: the strip reaches "
                              f"the line of {surface.name!r} (lowest point at height {low!r}); "
                              f"the closed form needs it wholly above")
-        le = np.asarray(light._spectrum, dtype=np.float64)
+        le = np.asarray(light.spectrum, dtype=np.float64)
         values = {sym["A"]: sp.Float(centre[0], 15), sym["H"]: sp.Float(centre[1], 15),
                   sym["L"]: sp.Float(length, 15), sym["alpha"]: sp.Float(tilt, 15)}
         le_text = _fmt(float(le)) if le.ndim == 0 else "[" + ", ".join(map(_fmt, le)) + "]"
@@ -232,7 +232,7 @@ def _describe_point(scene: Any, surface: Any, light: Any) -> str:
         raise ValueError(f"no closed form derivation for a point light at height {height!r} "
                          f"(not above the receiving side of {surface.name!r}: E = 0)")
     foot = light.position - height * n
-    i_val = np.asarray(light._spectrum, dtype=np.float64)
+    i_val = np.asarray(light.spectrum, dtype=np.float64)
     sym = point_plane.SYMBOLS
     d = point_plane.derive()
     lines = [f"{scene.title}: direct irradiance on {surface.name!r} from a point light, "

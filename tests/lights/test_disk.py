@@ -137,7 +137,7 @@ def test_disk_light_power_and_from_power():
     np.testing.assert_array_equal(d.normal, [0.0, 0.0, 1.0])
     assert d.power() == pytest.approx(2 * np.pi * 4.0 * np.pi * 0.25, rel=1e-15)
     back = DiskLight.from_power(d.power(), [0, 0, 0], [0, 0, 1], 0.5, sides="both")
-    assert float(back._spectrum) == pytest.approx(4.0, rel=1e-15)
+    assert float(back.spectrum) == pytest.approx(4.0, rel=1e-15)
 
 
 def test_disk_light_behind_or_on_its_back_side_gives_exactly_zero():

@@ -150,7 +150,7 @@ def test_line_light_power_closed_forms_and_from_power_inverts_them():
                           (lam, {"width": 0.1, "normal": (0, 1, 0), "sides": "both"}),
                           (cyl, {"radius": 0.1})]:
         again = LineLight.from_power(light.power(), a, b, light.profile, **kwargs)
-        assert float(again._spectrum) == pytest.approx(2.0, rel=1e-15)
+        assert float(again.spectrum) == pytest.approx(2.0, rel=1e-15)
     rgb = LineLight.from_power([1.0, 2.0, 0.0], a, b, "cylinder", radius=0.1)
     np.testing.assert_allclose(rgb.power(), [1.0, 2.0, 0.0], rtol=1e-15)
     with pytest.raises(ValueError, match="LineLight.power"):

@@ -158,7 +158,7 @@ def test_point_light_power_is_four_pi_intensity_and_from_power_inverts_it():
     assert PointLight((0, 0, 0), 2.5).power() == pytest.approx(4.0 * np.pi * 2.5, rel=1e-15)
     light = PointLight.from_power([1.0, 2.0, 3.0], (0.0, 0.0, 1.0), color=1.0)
     np.testing.assert_allclose(light.power(), [1.0, 2.0, 3.0], rtol=1e-15)
-    np.testing.assert_allclose(light._spectrum, np.array([1.0, 2.0, 3.0]) / (4 * np.pi),
+    np.testing.assert_allclose(light.spectrum, np.array([1.0, 2.0, 3.0]) / (4 * np.pi),
                                rtol=1e-15)
 
 

@@ -72,7 +72,7 @@ def test_polygon_light_normal_area_and_power():
     assert light.area == pytest.approx(4.0, rel=1e-15)
     assert light.power() == pytest.approx(2 * np.pi * 2.0 * 4.0, rel=1e-15)  # two faces
     again = PolygonLight.from_power(light.power(), SQUARE, sides="both")
-    assert float(again._spectrum) == pytest.approx(2.0, rel=1e-15)
+    assert float(again.spectrum) == pytest.approx(2.0, rel=1e-15)
 
 
 def test_polygon_light_behind_or_on_its_back_side_gives_exactly_zero():

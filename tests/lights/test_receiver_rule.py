@@ -50,6 +50,10 @@ LIGHTS = {
     "strip": (lambda: StripLight((-0.5, 1.5), (0.5, 1.6), radiance=2.0, sides="both"), 2),
 }
 KINDS = sorted(LIGHTS)
+#: The class each kind's messages name.
+OWNERS = {"point": "PointLight", "spot": "SpotLight", "directional": "DirectionalLight",
+          "line": "LineLight", "polygon": "PolygonLight", "rect": "RectLight",
+          "disk": "DiskLight", "strip": "StripLight"}
 
 
 def _receivers(rng: np.random.Generator, m: int, dim: int) -> tuple[np.ndarray, np.ndarray]:
@@ -114,7 +118,8 @@ def test_a_normal_that_is_not_unit_is_refused_with_the_light_named(kind, seed, f
     light = make()
     p, n = _receivers(np.random.default_rng(seed), 5, dim)
     n[3] *= factor  # one bad row among good ones, zero normals included (factor 0)
-    with pytest.raises(ValueError, match=rf"{type(light).__name__}\.irradiance: normals must be "
+    owner = OWNERS[kind.split("-")[0]]
+    with pytest.raises(ValueError, match=rf"{owner}\.irradiance: normals must be "
                                          r"unit vectors .* at row 3 \(1 such rows\)"):
         light.irradiance(p, n)
 

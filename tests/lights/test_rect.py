@@ -53,7 +53,7 @@ def test_rect_light_vertices_normal_area_and_power():
     assert r.area == pytest.approx(1.0, rel=1e-15)
     assert r.power() == pytest.approx(np.pi * 3.0, rel=1e-15)
     back = RectLight.from_power(r.power(), [1, 2, 3], [2, 0, 0], [0, 0, 0.5])
-    assert float(back._spectrum) == pytest.approx(3.0, rel=1e-15)
+    assert float(back.spectrum) == pytest.approx(3.0, rel=1e-15)
     both = RectLight.from_power([1.0, 2.0, 3.0], [0, 0, 0], [1, 0, 0], [0, 1, 0], sides="both")
     np.testing.assert_allclose(both.power(), [1.0, 2.0, 3.0], rtol=1e-15)
 

@@ -109,7 +109,7 @@ def test_strip_light_invalid_parameters_raise_naming_the_field(kwargs, match):
 def test_strip_light_power_matches_lambertian_flux_and_from_power_inverts_it():
     light = StripLight.from_power(3.0, (0.0, 0.0), (2.0, 0.0), sides="both")
     assert light.power() == pytest.approx(3.0, rel=1e-15)
-    assert float(light._spectrum) == pytest.approx(3.0 / (np.pi * 2.0 * 2.0), rel=1e-15)
+    assert float(light.spectrum) == pytest.approx(3.0 / (np.pi * 2.0 * 2.0), rel=1e-15)
 
 
 finite = st.floats(-3.0, 3.0)
