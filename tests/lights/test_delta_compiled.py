@@ -367,6 +367,7 @@ def test_compiled_directional_agrees_with_the_numpy_path(monkeypatch, direction)
 @pytest.mark.parametrize("kernel", ["point_irradiance", "spot_irradiance",
                                     "directional_irradiance"])
 def test_compiled_path_is_taken_from_the_threshold_read_at_call_time(monkeypatch, kernel):
+    monkeypatch.setenv(_compiled.SWITCH, "1")   # the dispatch is under test, whatever the run's
     calls = []
     original = getattr(_compiled_delta, kernel)
 

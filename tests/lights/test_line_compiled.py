@@ -64,6 +64,7 @@ def test_compiled_line_on_the_segment_is_infinite_or_edge_on_zero(compiled):
 
 
 def test_line_light_dispatch_follows_the_threshold_at_call_time(monkeypatch):
+    monkeypatch.setenv(_compiled.SWITCH, "1")   # the dispatch is under test, whatever the run's
     calls = []
     kernel = _compiled_line.line_irradiance
 
