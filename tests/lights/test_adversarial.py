@@ -24,7 +24,9 @@ DATA = Path(__file__).parent.parent / "data"
 SAMPLE = 10_000
 SEED = 20261222
 
-PATHS = adv.PATHS if _compiled.AVAILABLE else adv.PATHS[:1]
+#: The paths this run can take: the compiled one only with numba and without
+#: RADIOMETRY_COMPILED=0 (then "compiled" would silently be the numpy path again).
+PATHS = adv.PATHS if _compiled.enabled(_compiled.MIN_RECEIVERS) else adv.PATHS[:1]
 
 
 @pytest.fixture(scope="module", params=adv.KINDS)
@@ -63,7 +65,7 @@ def test_singular_receivers_get_nan_or_the_documented_limit(report):
 
 
 def test_sample_runs_on_every_path_and_the_bound_is_reached(report):
-    assert report.paths == (PATHS if report.kind in adv.COMPILED_KINDS else PATHS[:1])
+    assert report.paths == (PATHS if report.kind in adv.COMPILED_KINDS else adv.PATHS[:1])
     # The bounds are attained (facing receivers, receivers next to an area light): a bound
     # far above every value would let wrong values through.
     assert report.worst_ratio > 0.99
