@@ -89,7 +89,7 @@ def test_compiled_spot_outside_the_cone_or_behind_gives_exactly_zero(compiled):
     n = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [0.0, 0.0, 1.0],
                   [0.0, 0.0, 1.0]])
     e = spot.irradiance(p, n)
-    np.testing.assert_array_equal(e[[0, 1, 2]], 0.0)  # away; 45° > 30°; behind
+    assert np.all(e[[0, 1, 2]] == 0.0)  # away; 45° > 30°; behind
     assert e[3] > 0.0
     assert np.isnan(e[4])  # at the light: undefined, NaN
 
@@ -181,8 +181,9 @@ def _assert_paths_agree(monkeypatch, light, p, n, lit_at_least):
     assert fast.shape == slow.shape
     lit = slow != 0.0
     assert lit.sum() >= lit_at_least
-    np.testing.assert_array_equal(fast == 0.0, slow == 0.0)
-    np.testing.assert_array_equal(np.isnan(fast), np.isnan(slow))
+    # The same receivers are exactly 0 (a convention) and NaN (at the light) on both paths.
+    assert np.all((fast == 0.0) == (slow == 0.0))
+    assert np.all(np.isnan(fast) == np.isnan(slow))
     ulps = 2.0 * _rounding_ulps(light, p, n)
     if fast.ndim == 2:
         ulps = ulps[:, None]

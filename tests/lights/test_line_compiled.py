@@ -192,7 +192,7 @@ def _assert_agree(fast: np.ndarray, slow: np.ndarray, profile: str) -> float:
     (2 · PATH_ULPS[profile] ulps); returns the largest relative difference."""
     assert fast.shape == slow.shape
     assert not np.isnan(fast).any() and not np.isnan(slow).any()
-    np.testing.assert_array_equal(fast == 0.0, slow == 0.0)
+    assert np.all((fast == 0.0) == (slow == 0.0))
     np.testing.assert_array_equal(np.isinf(fast), np.isinf(slow))
     finite = np.isfinite(slow) & (slow != 0.0)
     rel = np.abs(fast[finite] - slow[finite]) / np.abs(slow[finite])

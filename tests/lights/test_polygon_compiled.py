@@ -98,8 +98,7 @@ def _assert_contour_paths_agree(monkeypatch, light, p, n, lit_at_least):
     slow = light.irradiance(p, n)
     amp = _contour_amplification(light, p, n)
     dark = amp == 0.0
-    np.testing.assert_array_equal(fast[dark], 0.0)
-    np.testing.assert_array_equal(slow[dark], 0.0)
+    assert np.all(fast[dark] == 0.0) and np.all(slow[dark] == 0.0)  # nothing emits: exactly 0
     assert (slow > 0.0).sum() > lit_at_least
     rows = ~dark & np.isfinite(amp)       # amp = inf: a sum of exactly 0, redone on both paths
     assert rows.sum() > 0.99 * (~dark).sum()
