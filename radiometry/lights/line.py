@@ -67,9 +67,9 @@ Compiled path. With the optional ``fast`` extra (numba) and at least
 cross product with its exact form next to the segment, the clip, ℓ, P, the k = 4 weights, the
 side factor) run in compiled code (:mod:`radiometry.lights._compiled_line`), one receiver at a
 time, for every profile; the error-free products split their factors as here (no fused
-multiply-add). The two paths give the same bits wherever the math library's atan2 is the one
-numpy uses (the tests require it of the isotropic line, which needs none, and 1e-13 of the
-others), and are tested against the same 30-digit references.
+multiply-add). Both are tested against the same 30-digit references, and against each other within
+the rounding bound of the formulas in ulps (numpy's vector loops and LLVM may round a
+transcendental function differently on CPUs with and without AVX-512 or FMA).
 
 References
 ----------

@@ -338,8 +338,8 @@ class SpotLight:
             if e == int(e) and e <= 64.0:
                 c *= _integer_power(cos_t, int(e))
             elif e == 0.5:
-                # What recent numpy does inside np.power for a scalar 0.5, spelled out so that
-                # every numpy version (and the compiled path) gives the same bits.
+                # What recent numpy does inside np.power for a scalar 0.5, spelled out: a
+                # correctly rounded square root on every numpy version and on the compiled path.
                 c *= np.sqrt(cos_t, out=cos_t)
             else:
                 c *= np.power(cos_t, e, out=cos_t)
