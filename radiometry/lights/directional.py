@@ -17,8 +17,9 @@ The total flux of such a beam is infinite (it has no bounded cross-section): ``p
 
 Compiled path. With the optional ``fast`` extra (numba) and at least
 ``_compiled.MIN_RECEIVERS`` receivers, the same cosine and its double-double recomputation run
-in compiled code (:mod:`radiometry.lights._compiled_delta`), one receiver at a time; both are tested against the same 30-digit references, and against each other within
-the rounding bound of the formulas in ulps (numpy's vector loops and LLVM may round a
+in compiled code (:mod:`radiometry.lights._compiled_delta`), one receiver at a time; both
+are tested against the same 30-digit references, and against each other within the rounding
+bound of the formulas in ulps (numpy's vector loops and LLVM may round a
 transcendental function differently on CPUs with and without AVX-512 or FMA).
 
 References
