@@ -601,3 +601,11 @@ def test_docs_cli_lists_every_command_option_and_exit_status():
     for status in (0, 1, 2, EXIT_INTERRUPTED, EXIT_BROKEN_PIPE):
         assert f"\n| {status} |" in text, status
     assert "--at @FILE" in text and "--at -1,0.5" in text and "--at @-" in text
+
+
+def test_python_dash_m_radiometry_is_the_same_command_line():
+    import subprocess
+
+    done = subprocess.run([sys.executable, "-m", "radiometry", "problems"], capture_output=True,
+                          text=True, cwd=Path(__file__).parents[1])
+    assert done.returncode == 0 and "bonus2.toml" in done.stdout and done.stderr == ""
