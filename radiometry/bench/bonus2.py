@@ -50,7 +50,9 @@ def run(quick: bool) -> str:
     s = np.linspace(0.01, 10.0, 1000)
     surfaces, lights = scene()
     solve_interreflection(surfaces, lights, tol=1e-3)      # warm-up (imports, caches)
-    ref = solve_interreflection(surfaces, lights, tol=1e-14)
+    # The reference asks for more than rounding allows (it reaches ~1e-14): no warning, the
+    # table compares each solve with it and with its own estimate.
+    ref = solve_interreflection(surfaces, lights, tol=1e-14, warn=False)
     rd, ri, _ = ref.evaluate("floor", s)
     ref_total = rd + ri
     neumann = None

@@ -232,7 +232,9 @@ def _bonus2_total(quick: bool) -> tuple[dict[str, list[tuple[str, float, float]]
     s = np.sort(np.random.default_rng(5).uniform(0.25, 6.0, 8))
 
     def total(tol):
-        sol = solve_interreflection([floor, wall], lights_, tol=tol)
+        # A sweep down to the rounding floor: a tolerance missed there is a point of the plot,
+        # not a warning.
+        sol = solve_interreflection([floor, wall], lights_, tol=tol, warn=False)
         d, i, _ = sol.evaluate("floor", s)
         return sol, d + i
 
