@@ -221,29 +221,56 @@ def _disk_vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2):  # pragma: no c
     return t1, t2, scale * (abs(nx * px) + abs(ny * py))
 
 
-def _disk_segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0,
-                          s_r):  # pragma: no cover - compiled
+def _disk_half_angle(t, u, cos_m, sin_m, rho, big_r):  # pragma: no cover - compiled
+    """(cos θ/2, sin θ/2) of the chord's end at t; as the one in disk._segment_contour."""
+    dx = u * cos_m - t * sin_m
+    y = u * sin_m + t * cos_m
+    if rho + dx >= 0.0:
+        cc, ss = (big_r + rho) + dx, y
+    else:
+        sgn = 1.0 if y >= 0.0 else -1.0
+        cc, ss = sgn * y, sgn * ((big_r - rho) - dx)
+    norm = math.sqrt(cc * cc + ss * ss)
+    return cc / norm, ss / norm
+
+
+def _disk_segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, alpha, h0, s_r,
+                          w):  # pragma: no cover - compiled
     """(E, amplification) of the circular segment by its contour; as disk._segment_contour."""
     k = 2.0 * big_r * rho
     on_axis = rho == 0.0
     cos_psi = 1.0 if on_axis else px / rho
     sin_psi = 0.0 if on_axis else py / rho
-    psi = 0.0 if on_axis else math.atan2(py, px)
-    sin_a = math.sin(alpha)
+    sin_a = w / s_r
     cos_a = -h0 / s_r
-    theta1 = phi0 - alpha - psi
-    theta_m = phi0 - psi
+    # The chord's ends from the receiver's foot, u ŝ + t t̂ in the frame turned by ψ, the roots
+    # t1 < t2 of |(ρ, 0) + u ŝ + t t̂| = R (t1 t2 = C); as disk._segment_contour.
+    s = math.sqrt(nx * nx + ny * ny)
+    if on_axis:
+        cos_m, sin_m = nx / s, ny / s
+    else:
+        cos_m, sin_m = (px * nx + py * ny) / (rho * s), (px * ny - py * nx) / (rho * s)
+    u = nz * pz / s
+    half = w / s
+    c_t = (rho - big_r) * (rho + big_r) + u * (2.0 * rho * cos_m + u)
+    q = rho * sin_m
+    big = q + half if q >= 0.0 else q - half
+    small = c_t / big if big != 0.0 else 0.0
+    t1, t2 = (small, big) if q >= 0.0 else (big, small)
+    c1, s1 = _disk_half_angle(t1, u, cos_m, sin_m, rho, big_r)
+    c2, s2 = _disk_half_angle(t2, u, cos_m, sin_m, rho, big_r)
+    # θ2 kept in (−π, π]; the half angles of θ2 + 2πm by the sign (−1)^m; as disk.
+    m = math.floor((2.0 * math.atan2(s1, c1) + 2.0 * alpha - 2.0 * math.atan2(s2, c2))
+                   / (2.0 * math.pi) + 0.5)
+    flip = 1.0 - 2.0 * (m % 2.0)
+    c2, s2 = flip * c2, flip * s2
     amk = pz * pz + (rho - big_r) ** 2
-    s1 = math.sin(0.5 * theta1)
-    x_arg = amk * cos_a + 2.0 * k * math.sin(0.5 * (alpha + theta_m)) * s1
+    x_arg = amk * cos_a + 2.0 * k * s2 * s1
     j_arc = 2.0 / b * math.atan2(b * sin_a, x_arg)
-    h1 = 0.5 * theta1
-    h2 = 0.5 * theta1 + alpha
-    c1, c2, s2 = math.cos(h1), math.cos(h2), math.sin(h2)
     # ∫ sin θ / D = log(D2/D1)/k, D_i sums of non-negative terms; log1p near D2/D1 = 1.
     d1 = amk + 2.0 * k * s1 ** 2
     d2 = amk + 2.0 * k * s2 ** 2
-    ratio = 2.0 * math.sin(theta_m) * sin_a / d1
+    ratio = 2.0 * sin_m * sin_a / d1
     x = k * ratio
     if abs(x) > 0.5:
         k_sin = math.log(d2 / d1) / k
@@ -276,20 +303,18 @@ def _disk_segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha,
     sin_term = big_r * g_t * k_sin
     arc = arc + sin_term
     size += abs(sin_term)
-    xa, ya = big_r * math.cos(phi0 + alpha) - px, big_r * math.sin(phi0 + alpha) - py
-    xb, yb = big_r * math.cos(phi0 - alpha) - px, big_r * math.sin(phi0 - alpha) - py
-    # The chord's term is −β|n| (a × b ∥ n), |a × b| = 2R sin α pz|n|/s; as
-    # disk._segment_contour.
-    s = math.hypot(nx, ny)
+    # The chord's term is −β|n| (a × b ∥ n), |a × b| = 2R sin α pz|n|/s, (a − p)·(b − p) =
+    # u² + C + pz²; as disk._segment_contour.
     norm = math.sqrt(s * s + nz * nz)
-    chord = -norm * math.atan2(2.0 * big_r * sin_a * pz * norm / s, xa * xb + ya * yb + pz * pz)
+    dist = pz * norm / s
+    chord = -norm * math.atan2(2.0 * half * dist, dist * dist + c_t)
     total = arc + chord
     size += abs(chord)
     amp = size / abs(total) if total != 0.0 else math.inf
     return -0.5 * total, amp
 
 
-def _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0, s_r, is_cut, t01, wt, xv,
+def _disk_quadrature(big_r, px, py, pz, cp, sp, alpha, h0, s_r, is_cut, t01, wt, xv,
                      wv):  # pragma: no cover - compiled
     """The θ–v product rule of disk._segment_quadrature_block for one receiver."""
     nt = t01.size
@@ -297,7 +322,6 @@ def _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0, s_r, is_cut, t01, wt, x
     m = nv // 2
     first = m + nv % 2                      # the positive v nodes start here
     sa, ca = math.sin(0.5 * alpha), math.cos(0.5 * alpha)
-    cp, sp = math.cos(phi0), math.sin(phi0)
     q1_factor = 2.0 * (px * sp - py * cp)
     total = 0.0
     for i in range(nt):
@@ -354,20 +378,22 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
             nz = -nz
         pz = abs(pz)
         h0 = -(nx * px + ny * py + nz * pz)
-        s_r = big_r * math.hypot(nx, ny)
+        s_n = math.sqrt(nx * nx + ny * ny)
+        s_r = big_r * s_n                             # as disk._unit_irradiance
+        # cos φ0, sin φ0 as (nx, ny)/s, not through atan2; as disk._unit_irradiance.
+        cphi = nx / s_n if s_n > 0.0 else 1.0
+        sphi = ny / s_n if s_n > 0.0 else 0.0
         rho2 = px * px + py * py
         pz2 = pz * pz
         far = rho2 + pz2 >= far2
         quad = False
         cut = False
-        phi0 = 0.0
         alpha = math.pi
         seg = -1
         if h0 >= s_r:
             t1, t2, t2_terms = _disk_vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2)
             if far and abs(t1) + t2_terms > cancellation * abs(t1 + t2):
                 quad = True
-                phi0 = math.atan2(ny, nx)
             else:
                 e[k] = math.pi * (t1 + t2)
         elif h0 > -s_r:
@@ -375,17 +401,17 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
                 redo[k] = True
                 continue
             cut = True
-            al = math.atan2(math.sqrt(max((s_r - h0) * (s_r + h0), 0.0)), -h0)
-            ph = math.atan2(ny, nx)
+            w = math.sqrt(max((s_r - h0) * (s_r + h0), 0.0))    # s_R sin α
+            al = math.atan2(w, -h0)
             rho = math.sqrt(rho2)
             b = math.sqrt(pz2 + (rho - big_r) ** 2) * math.sqrt(pz2 + (rho + big_r) ** 2)
             a = pz2 + rho2 + big_r * big_r
-            val, amp = _disk_segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, ph, al,
-                                             h0, s_r)
+            val, amp = _disk_segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, al, h0,
+                                             s_r, w)
             e[k] = val
             half_chord = big_r * math.sin(al)
-            mx = big_r * math.cos(al) * math.cos(ph) - px
-            my = big_r * math.cos(al) * math.sin(ph) - py
+            mx = big_r * math.cos(al) * cphi - px
+            my = big_r * math.cos(al) * sphi - py
             seen2 = mx * mx + my * my + pz2
             if al <= 0.5 * math.pi:
                 for t in range(segment_tiers.size):
@@ -396,7 +422,7 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
                 quad = amp > far_contour_limit
             else:
                 quad = seg >= 0 and amp > contour_limit
-            phi0, alpha = ph, al
+            alpha = al
         if not quad:
             continue
         if not far:
@@ -419,7 +445,7 @@ def _disk_contour(p, n, center, frame, big_r, sides, far2, cancellation, contour
             r = t_far * theta_orders.size + min(j, theta_caps[t_far])
         h0w = (n[k, 0] * (center[0] - p[k, 0]) + n[k, 1] * (center[1] - p[k, 1])
                + n[k, 2] * (center[2] - p[k, 2]))
-        e[k] = _disk_quadrature(big_r, px, py, pz, phi0, alpha, h0w, s_r, cut,
+        e[k] = _disk_quadrature(big_r, px, py, pz, cphi, sphi, alpha, h0w, s_r, cut,
                                 t01s[r, :n_theta[r]], wts[r, :n_theta[r]], xvs[r, :n_v[r]],
                                 wvs[r, :n_v[r]])
 
@@ -440,6 +466,7 @@ _KERNELS = (
     ("_emits", _INLINE),
     ("_polygon_contour", _PARALLEL),
     ("_disk_vector_form", _INLINE),
+    ("_disk_half_angle", _INLINE),
     ("_disk_segment_contour", _INLINE),
     ("_disk_quadrature", {}),
     ("_disk_contour", _PARALLEL),

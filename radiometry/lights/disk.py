@@ -44,7 +44,15 @@ The arc's first two terms are taken either as written (the axis form) or, with c
 1 − (1 − cos θ), as c0 ∫dθ/D − R g_r ∫(1 − cos θ)/D with the exact small coefficient
 c0 = R(n_z (R − ρ) + n_ρ pz) (the rim form), whichever's two terms cancel less. The chord's term
 is −β|n| with β = atan2(2R sin α pz|n|/s, a·b + pz²) (s = |(nx, ny)|): the chord lies in the
-receiver's plane, at pz|n|/s from it.
+receiver's plane, at pz|n|/s from it. The chord's ends, where the arc's are, are placed from the
+receiver's foot, not from the centre: the chord is the line u ŝ + t t̂ at the offset u = nz pz/s
+(ŝ the direction of (nx, ny)), its ends the roots t1 t2 = C = (ρ − R)(ρ + R) + u(2ρ cos θm + u)
+of |(ρ, 0) + u ŝ + t t̂| = R in the frame turned by ψ, so a·b + pz² = u² + pz² + C, and the
+arc's half angles θi/2 are the directions of (R + X, Y) or (Y, R − X) of each end (X, Y); cos φ0
+and sin φ0 are (nx, ny)/s. Each is then accurate to its own size next to the rim, where E is a
+small sum of O(1) terms: formed from φ0 = atan2(ny, nx), ψ = atan2(py, px) and the ends' world
+positions, a receiver 1e-13 R from a chord's end (its plane 1e-13 R above the disk) moved by up
+to 9 % with the rounding of one libm call of 4 ulps, and by 1 % on float64 rounding alone.
 
 *Receivers in the disk's plane*, inside, outside or on the rim: cos θe = 0 over the whole disk,
 so E = 0 there, the value in the plane and its limit along it (the convention of
@@ -418,7 +426,9 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
     nz = np.where(flip, -nz, nz)
     pz = np.abs(pz)
     h0 = -(nx * px + ny * py + nz * pz)       # height of the centre above the receiver's plane
-    s = np.hypot(nx, ny)
+    # |(nx, ny)| of a unit normal (no overflow to guard, so no hypot: a correctly rounded
+    # square root instead of a libm call, whose rounding would move α and the arc's ends).
+    s = np.sqrt(nx * nx + ny * ny)
     s_r = big_r * s                           # half the range of heights over the rim [m]
     above = emits & (h0 >= s_r)
     cut = emits & (h0 < s_r) & (h0 > -s_r)
@@ -427,7 +437,12 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
     far = rho2 + pz2 >= (FAR_FIELD_RATIO * big_r) ** 2
     e = np.zeros(px.shape[0])
     quad = np.zeros(px.shape[0], dtype=bool)
-    phi0 = np.zeros(px.shape[0])              # azimuth of the receiver's tilt (where needed)
+    # cos φ0, sin φ0 of the azimuth of the receiver's tilt, (nx, ny)/s: a quotient, not the
+    # cosine and sine of φ0 = atan2(ny, nx), three libm roundings of which turned the segment of
+    # a receiver next to the rim by up to 4 ulps of π (200 ulps of E with 4-ulp libm).
+    tilted = s > 0.0
+    cphi = np.divide(nx, s, out=np.ones_like(s), where=tilted)
+    sphi = np.divide(ny, s, out=np.zeros_like(s), where=tilted)
     alpha = np.full(px.shape[0], np.pi)       # half-angle of the arc above the horizon
     segment_tier = np.full(px.shape[0], -1)   # the segment's quadrature tier (nearer than 3R)
     mag = np.zeros(px.shape[0]) if magnitude is None else magnitude
@@ -442,8 +457,6 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
         e[sel] = np.where(bad, 0.0, np.pi * (t1 + t2))
         mag[sel] = np.pi * (np.abs(t1) + t2_terms)
         quad[sel] = bad
-        bad_rows = sel[bad]
-        phi0[bad_rows] = np.arctan2(ny[bad_rows], nx[bad_rows])
 
     # Plane cutting the disk, near: contour of the circular segment.
     sel = np.flatnonzero(cut)
@@ -458,9 +471,9 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
                 g, sr = sliver_gap(sel[thin])
                 gap[thin], s_rs[thin], h0s[thin] = g, sr, g - sr
                 s_r[sel[thin]] = sr             # used again by the quadrature below
-        al = np.arctan2(np.sqrt(np.maximum((s_rs - h0s) * gap, 0.0)), -h0s)
-        ph = np.arctan2(ny[sel], nx[sel])
-        phi0[sel], alpha[sel] = ph, al
+        w = np.sqrt(np.maximum((s_rs - h0s) * gap, 0.0))     # s_R sin α
+        al = np.arctan2(w, -h0s)
+        alpha[sel] = al
         pxs, pys, pzs, pz2s = px[sel], py[sel], pz[sel], pz2[sel]
         rho = np.sqrt(rho2[sel])
         # Coordinates within 1e-150 … 1e150 m: the squares neither overflow nor underflow, so
@@ -468,14 +481,14 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
         b = np.sqrt(pz2s + (rho - big_r) ** 2) * np.sqrt(pz2s + (rho + big_r) ** 2)
         a = pz2s + rho2[sel] + big_r * big_r
         val, amplification, mag[sel] = _segment_contour(
-            big_r, pxs, pys, pzs, nx[sel], ny[sel], nz[sel], rho, a, b, ph, al, h0s, s_rs)
+            big_r, pxs, pys, pzs, nx[sel], ny[sel], nz[sel], rho, a, b, al, h0s, s_rs, w)
         e[sel] = val
         # A segment with α <= π/2 lies inside the ball of radius R sin α about its chord's
         # midpoint; seen from the last _SEGMENT_TIERS ratio of those radii or more, a rule of
         # its tier integrates it (module notes).
         half_chord = big_r * np.sin(al)
-        mx = big_r * np.cos(al) * np.cos(ph) - pxs
-        my = big_r * np.cos(al) * np.sin(ph) - pys
+        mx = big_r * np.cos(al) * cphi[sel] - pxs
+        my = big_r * np.cos(al) * sphi[sel] - pys
         seen2 = mx * mx + my * my + pz2s
         tier = np.full(sel.size, -1)
         for k in range(len(_SEGMENT_TIERS) - 1, -1, -1):
@@ -492,7 +505,8 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
     for k, (_, t01, wt, xv, wv) in enumerate(_SEGMENT_RULES):
         rows = sel[~far_q & (segment_tier[sel] == k)]   # segments nearer than 3R, by tier
         if rows.size:
-            e[rows] = _segment_quadrature(big_r, px[rows], py[rows], pz[rows], phi0[rows],
+            e[rows] = _segment_quadrature(big_r, px[rows], py[rows], pz[rows], cphi[rows],
+                                          sphi[rows],
                                           alpha[rows], h0_world[rows], s_r[rows], cut[rows],
                                           (t01, wt, xv, wv))
     for k, (lo, _, _, xv, wv) in enumerate(_RULES):
@@ -504,7 +518,7 @@ def _unit_irradiance(big_r: float, sides: str, pl: FloatArray, nloc: FloatArray,
         order = np.minimum(_theta_order(alpha[rows], ratio[in_tier]), _THETA_CAPS[k])
         for j in np.unique(order):
             r = rows[order == j]
-            e[r] = _segment_quadrature(big_r, px[r], py[r], pz[r], phi0[r], alpha[r],
+            e[r] = _segment_quadrature(big_r, px[r], py[r], pz[r], cphi[r], sphi[r], alpha[r],
                                        h0_world[r], s_r[r], cut[r], (*_THETA_RULES[j], xv, wv))
     mag[sel] = np.abs(e[sel])
     return np.maximum(e, 0.0)
@@ -542,23 +556,67 @@ def _vector_form(big_r, px, py, pz, nx, ny, nz, rho2, pz2):
     return t1, t2, scale * (np.abs(nx * px) + np.abs(ny * py))
 
 
-def _segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0, s_r):
+def _segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, alpha, h0, s_r, w):
     """Irradiance (Le = 1) of the circular segment φ ∈ [φ0 − α, φ0 + α] by its contour, the
-    factor by which the sum amplifies its terms' rounding and half their magnitudes' sum."""
+    factor by which the sum amplifies its terms' rounding and half their magnitudes' sum.
+
+    ``w`` = s_R sin α (= √((s_R − h0)(s_R + h0)), from the segment's depth)."""
     k = 2.0 * big_r * rho
     on_axis = rho == 0.0
     cos_psi = np.divide(px, rho, out=np.ones_like(rho), where=~on_axis)
     sin_psi = np.divide(py, rho, out=np.zeros_like(rho), where=~on_axis)
-    psi = np.where(on_axis, 0.0, np.arctan2(py, px))
-    sin_a = np.sin(alpha)
-    cos_a = -h0 / s_r                          # cos α of the chord (|h0| < s_r here)
-    theta1 = phi0 - alpha - psi
-    theta_m = phi0 - psi
+    # sin α and cos α of the chord (|h0| < s_R here) as quotients, not through α: a libm sine
+    # of α would carry its rounding into the arc's ends.
+    sin_a = w / s_r
+    cos_a = -h0 / s_r
+    # The chord's ends from the receiver's foot, in the frame turned by ψ: the chord is the line
+    # u ŝ + t t̂ (ŝ = (cos θm, sin θm) the direction of (nx, ny), t̂ = ŝ turned by π/2) at the
+    # offset u = nz pz / s from the foot (the receiver's plane passes through the receiver: no
+    # h0 there), and its ends the roots t1 < t2 of |(ρ, 0) + u ŝ + t t̂| = R, t = ρ sin θm ∓
+    # R sin α, the small one as C / the other (t1 t2 = C = (ρ − R)(ρ + R) + u (2ρ cos θm + u)).
+    # Formed from the ends' world-sized positions (R (cos(φ0 ± α), sin(φ0 ± α)) − (px, py), or
+    # angles φ0 ± α − ψ), each end would carry ~1e-16 R of rounding, and h0's rounding would
+    # move the chord off the receiver's plane: next to an end (1e-13 R from it, the plane
+    # 1e-13 R above the disk) E is a small sum of O(1) terms there, and moved by 2-9 %.
+    s = np.sqrt(nx * nx + ny * ny)
+    rs = rho * s
+    cos_m = np.divide(px * nx + py * ny, rs, out=nx / s, where=~on_axis)   # cos θm
+    sin_m = np.divide(px * ny - py * nx, rs, out=ny / s, where=~on_axis)   # sin θm
+    u = nz * pz / s
+    half = w / s                                               # R sin α
+    c_t = (rho - big_r) * (rho + big_r) + u * (2.0 * rho * cos_m + u)
+    q = rho * sin_m
+    big = np.where(q >= 0.0, q + half, q - half)               # the root without cancelling
+    small = np.divide(c_t, big, out=np.zeros_like(big), where=big != 0.0)
+    t1, t2 = np.where(q >= 0.0, small, big), np.where(q >= 0.0, big, small)
+
+    def half_angle(t):
+        # (cos θ/2, sin θ/2) of the end at t, θ ∈ (−π, π] its angle from the receiver's
+        # azimuth: the direction of (R + X, Y) or of ±(Y, R − X), (X, Y) = (ρ + dx, Y) the end,
+        # whichever adds rather than cancels.
+        dx = u * cos_m - t * sin_m
+        y = u * sin_m + t * cos_m
+        front = rho + dx >= 0.0
+        sgn = np.where(y >= 0.0, 1.0, -1.0)
+        cc = np.where(front, (big_r + rho) + dx, sgn * y)
+        ss = np.where(front, y, sgn * ((big_r - rho) - dx))
+        norm_cs = np.sqrt(cc * cc + ss * ss)
+        return cc / norm_cs, ss / norm_cs
+
+    c1, s1 = half_angle(t1)
+    c2, s2 = half_angle(t2)
+    # The arc runs from θ1 to θ2 + 2πm = θ1 + 2α (up to rounding): the half angles' sine and
+    # cosine of θ2 + 2πm are those of θ2 (in (−π, π], accurate to its own ulps next to θ = 0,
+    # where θ2 + 2π would carry an ulp of 2π) times (−1)^m.
+    theta1 = 2.0 * np.arctan2(s1, c1)
+    m = np.round((theta1 + 2.0 * alpha - 2.0 * np.arctan2(s2, c2)) / (2.0 * np.pi))
+    flip = 1.0 - 2.0 * np.mod(m, 2.0)
+    c2, s2 = flip * c2, flip * s2
     amk = pz * pz + (rho - big_r) ** 2         # A − k, formed without cancelling
-    s1 = np.sin(0.5 * theta1)                  # used three times below
     # ∫ dθ / D over the arc; A cos α − k cos θm = (A − k) cos α + k (cos α − cos θm) and
-    # cos α − cos θm = 2 sin((α + θm)/2) sin(θ1/2), exact near the rim where A ≈ k.
-    x_arg = amk * cos_a + 2.0 * k * np.sin(0.5 * (alpha + theta_m)) * s1
+    # cos α − cos θm = 2 sin((α + θm)/2) sin(θ1/2) = 2 sin(θ2/2) sin(θ1/2), exact near the rim
+    # where A ≈ k.
+    x_arg = amk * cos_a + 2.0 * k * s2 * s1
     j_arc = 2.0 / b * np.arctan2(b * sin_a, x_arg)
     # ∫ sin θ / D = (1/k) log1p(x), x = 2k sin θm sin α / D1, without dividing by k;
     # D1 = A − k cos θ1 = (A − k) + 2k sin²(θ1/2).
@@ -566,11 +624,9 @@ def _segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0, 
     # non-negative terms (so D2/D1 > 0 whatever the rounding). Where D2/D1 is near 1,
     # log1p(x) with x = (D2 − D1)/D1 = 2k sin θm sin α / D1 (exact difference, not divided by
     # k); elsewhere the logarithm of the ratio, whose terms carry their own digits.
-    h1, h2 = 0.5 * theta1, 0.5 * theta1 + alpha
-    c1, c2, s2 = np.cos(h1), np.cos(h2), np.sin(h2)
     d1 = amk + 2.0 * k * s1 ** 2
     d2 = amk + 2.0 * k * s2 ** 2
-    ratio = 2.0 * np.sin(theta_m) * sin_a / d1
+    ratio = 2.0 * sin_m * sin_a / d1
     x = k * ratio
     near_one = np.abs(x) <= 0.5
     small = np.abs(x) < 1e-300                 # log1p(x)/x → 1
@@ -608,17 +664,16 @@ def _segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0, 
     arc = np.where(use_rim, rim_1 + rim_2, axis_1 + axis_2) + sin_term
     arc_size = np.where(use_rim, rim_size, axis_size) + np.abs(sin_term)
     # Chord from the arc's end back to its start, as a straight edge of the plane z = 0.
-    xa, ya = big_r * np.cos(phi0 + alpha) - px, big_r * np.sin(phi0 + alpha) - py
-    xb, yb = big_r * np.cos(phi0 - alpha) - px, big_r * np.sin(phi0 - alpha) - py
     # The chord and the receiver both lie in the receiver's plane, so a × b is parallel to n:
     # its term β n·unit(a × b) is exactly −β|n| (the receiver sits at pz|n|/s from the chord's
     # line, s = |(nx, ny)|), and |a × b| = |b − a| pz|n|/s = 2R sin α pz|n|/s. Formed from its
     # components instead (x_a y_b − y_a x_b cancels to ~pz R), the unit factor is rounding noise
     # for a receiver close to the disk's plane. |n| as given, not 1: the arc is linear in n, and
     # a normal 1 ± ε long would leave ~ε of the chord uncancelled (ε/s in the distance).
-    s = np.hypot(nx, ny)
+    # (a − p)·(b − p) = u² + t1 t2 + pz² = u² + C + pz² (the ends as above).
     norm = np.sqrt(s * s + nz * nz)
-    chord = -norm * np.arctan2(2.0 * big_r * sin_a * pz * norm / s, xa * xb + ya * yb + pz * pz)
+    dist = pz * norm / s
+    chord = -norm * np.arctan2(2.0 * half * dist, dist * dist + c_t)
     total = arc + chord
     # How much the sum's rounding is amplified by the cancellation of its terms (the arc's
     # three and the chord).
@@ -628,7 +683,7 @@ def _segment_contour(big_r, px, py, pz, nx, ny, nz, rho, a, b, phi0, alpha, h0, 
     return -0.5 * total, amplification, 0.5 * size
 
 
-def _segment_quadrature(big_r, px, py, pz, phi0, alpha, h0, s_r, cut, rule):
+def _segment_quadrature(big_r, px, py, pz, cphi, sphi, alpha, h0, s_r, cut, rule):
     """Irradiance (Le = 1) of the (clipped) disk far away, by the θ–v product rule.
 
     Evaluated in blocks of ``_QUAD_BLOCK`` receivers so that the (n, nθ, nv) temporaries stay in
@@ -639,12 +694,13 @@ def _segment_quadrature(big_r, px, py, pz, phi0, alpha, h0, s_r, cut, rule):
         rows = np.flatnonzero(cut == is_cut)
         for s in range(0, rows.size, _QUAD_BLOCK):
             r = rows[s:s + _QUAD_BLOCK]
-            out[r] = _segment_quadrature_block(big_r, px[r], py[r], pz[r], phi0[r], alpha[r],
+            out[r] = _segment_quadrature_block(big_r, px[r], py[r], pz[r], cphi[r], sphi[r],
+                                               alpha[r],
                                                h0[r], s_r[r], is_cut, rule)
     return out
 
 
-def _segment_quadrature_block(big_r, px, py, pz, phi0, alpha, h0, s_r, is_cut, rule):
+def _segment_quadrature_block(big_r, px, py, pz, cphi, sphi, alpha, h0, s_r, is_cut, rule):
     """One block of :func:`_segment_quadrature`, all rows cut by the horizon or none."""
     t01, wt, xv, wv = rule
     # Trigonometry once per θ node, from the half angle θ/2 ∈ [0, π/2] (α <= π):
@@ -662,7 +718,7 @@ def _segment_quadrature_block(big_r, px, py, pz, phi0, alpha, h0, s_r, is_cut, r
         hx = (2.0 * s_r)[:, None] * sh[:, ::-1] * (sa * ch + ca * sh)
     else:
         hx = h0[:, None] + s_r[:, None] * ct
-    cp, sp = np.cos(phi0)[:, None], np.sin(phi0)[:, None]
+    cp, sp = cphi[:, None], sphi[:, None]
     xc = big_r * ct * cp - px[:, None]         # centre line of each θ column, minus the foot
     yc = big_r * ct * sp - py[:, None]
     rs = big_r * st
