@@ -36,7 +36,13 @@ def test_disk_light_matches_quadrature_of_defining_integral(case):
     light = DiskLight(case["center"], case["normal"], case["radius"], radiance=1.0,
                       sides=case["sides"])
     got = light.irradiance(case["p"], case["n"])[0]
-    assert got == pytest.approx(case["expected"], rel=case["rtol"], abs=1e-300)
+    # The case's rtol, or where the closed form's terms cancel (inside 3R the contour keeps its
+    # amplification of rounding, disk module notes: switch-cut-2.99 sums terms 1600 times its
+    # value) the rounding of those terms: OWN_ULPS of their magnitude (each term within 4 ulps
+    # per libm call in numpy's AVX-512 SIMD routines, derived in test_disk_compiled.py).
+    mag = disk_module.terms_magnitude(light, np.array([case["p"]]), np.array([case["n"]]))[0]
+    tol = case["rtol"] * case["expected"] + OWN_ULPS * ULP * mag
+    assert abs(got - case["expected"]) <= tol, (got, case["expected"], tol)
 
 
 @pytest.mark.parametrize("case", SLIVERS, ids=[c["label"] for c in SLIVERS])

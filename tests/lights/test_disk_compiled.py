@@ -61,8 +61,12 @@ def _light(case):
 
 @pytest.mark.parametrize("case", DISK, ids=[c["label"] for c in DISK])
 def test_compiled_disk_matches_quadrature_of_defining_integral(compiled, case):
-    got = _light(case).irradiance(case["p"], case["n"])[0]
-    assert got == pytest.approx(case["expected"], rel=case["rtol"], abs=1e-300)
+    # As test_disk.py: the case's rtol and OWN_ULPS of the terms' magnitude.
+    light = _light(case)
+    got = light.irradiance(case["p"], case["n"])[0]
+    mag = terms_magnitude(light, np.array([case["p"]]), np.array([case["n"]]))[0]
+    tol = case["rtol"] * case["expected"] + OWN_ULPS * ULP * mag
+    assert abs(got - case["expected"]) <= tol, (got, case["expected"], tol)
 
 
 @pytest.mark.parametrize("case", FAR, ids=[c["label"] for c in FAR])
