@@ -222,3 +222,14 @@ def test_the_memory_benchmark_measures_a_child_and_writes_its_problems(tmp_path)
     run = memory._child(["-c", "import numpy; b = bytearray(200 * 2 ** 20); print('ok')"])
     assert run["status"] == 0 and run["stdout"].strip() == "ok"
     assert run["peak"] > 200 * 2 ** 20 and run["cpu"] > 0.0 and run["wall"] >= run["cpu"] / 8
+
+
+def test_a_childs_peak_is_its_own_not_the_parents_at_the_fork():
+    # ru_maxrss of a child starts from the parent's resident size (exec keeps the high-water
+    # mark of the memory it replaces): a parent of 400 MB made every child "peak" at 400 MB.
+    from radiometry.bench import memory
+
+    ballast = np.ones(50 * 2**20)  # 400 MiB, touched
+    run = memory._child(["-c", "import sys; sys.stderr.write('said\\n'); print('ok')"])
+    assert run["status"] == 0 and run["stdout"].strip() == "ok" and run["stderr"] == "said\n"
+    assert run["peak"] < 200 * 2**20 < ballast.nbytes

@@ -3,9 +3,10 @@
 A solve works in blocks of points (``radiometry.solve.BLOCK``, and the interreflection's
 ``EVAL_BLOCK_BYTES`` of operator rows), so its memory beyond the Result's own arrays (9 float64
 values a point in 2D, 10 in 3D) must not grow with the number of points. Each case runs in a
-fresh interpreter; its peak resident set size is the kernel's ``ru_maxrss`` of that child
-(``os.wait4``), its CPU time ``ru_utime + ru_stime`` (every thread; what other work on a
-shared machine cannot inflate), its wall time the parent's clock around it.
+fresh interpreter; its peak resident set size is the child's own high-water mark (VmHWM,
+reported at its exit: ``ru_maxrss`` would include the parent's size at the fork), its CPU
+time ``ru_utime + ru_stime`` (every thread; what other work on a shared machine cannot
+inflate), its wall time the parent's clock around it.
 
 - *Bonus 2* (``problems/bonus2.toml``, interreflection at the CLI's default tol = 1e-10) runs
   the whole command line path: ``radiometry solve FILE --csv /dev/null``: the problem file,
@@ -90,9 +91,35 @@ def _problem(folder: Path, name: str, num: int, surface: str | None,
     return path
 
 
+#: Prefixed to a child's ``-c`` code: at exit it writes the process's own peak RSS (Linux's
+#: VmHWM, kB) as the last line of stderr. The kernel's ru_maxrss of a child is no measure: exec
+#: carries the high-water mark of the memory it replaced over into it, i.e. the parent's
+#: resident size at the fork (a parent grown to 1.7 GB made every child "peak" at 1.7 GB).
+_HWM_MARK = "@@radiometry-bench-VmHWM-kB "
+_HWM = ("import atexit as _a, sys as _s\n"
+        "def _hwm():\n"
+        "    try:\n"
+        "        with open('/proc/self/status') as f:\n"
+        "            kb = [l.split()[1] for l in f if l.startswith('VmHWM:')]\n"
+        "    except OSError:\n"
+        "        return\n"
+        f"    _s.stderr.write('\\n{_HWM_MARK}' + kb[0] + '\\n') if kb else None\n"
+        "_a.register(_hwm)\n")
+
+
+def _own_peak(stderr: str) -> tuple[float | None, str]:
+    """The peak a child reported through _HWM [B] (None if it did not), and stderr without it."""
+    head, mark, tail = stderr.rpartition(_HWM_MARK)
+    if not mark:
+        return None, stderr
+    return float(tail.split()[0]) * 1024.0, head.rstrip("\n") + ("\n" if head.strip() else "")
+
+
 def _child(args: list[str]) -> dict:
-    """Run ``python args`` to the end: peak RSS [B], CPU and wall time [s], exit status,
-    stdout and stderr."""
+    """Run ``python args`` to the end: peak RSS [B] (the child's own VmHWM; ru_maxrss where the
+    child cannot say), CPU and wall time [s], exit status, stdout and stderr."""
+    if args[:1] == ["-c"]:
+        args = ["-c", _HWM + args[1], *args[2:]]
     with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
         t0 = time.perf_counter()
         proc = subprocess.Popen([sys.executable, *args], stdout=out, stderr=err, text=True)
@@ -103,8 +130,9 @@ def _child(args: list[str]) -> dict:
         out.seek(0)
         err.seek(0)
         stdout, stderr = out.read(), err.read()
+    own, stderr = _own_peak(stderr)
     # ru_maxrss is in kB on Linux, in bytes on macOS.
-    peak = usage.ru_maxrss * (1 if sys.platform == "darwin" else 1024)
+    peak = own if own is not None else usage.ru_maxrss * (1 if sys.platform == "darwin" else 1024)
     return {"peak": float(peak), "cpu": usage.ru_utime + usage.ru_stime, "wall": wall,
             "status": proc.returncode, "stdout": stdout, "stderr": stderr}
 
@@ -179,8 +207,9 @@ def run(quick: bool) -> str:
                           str(_problem(folder, "bonus2.toml", 10 ** 9, None, None))])
         refused["stderr"] = refused["stderr"].replace(f"{folder}{os.sep}", "")
     out = ["## Memory and time versus output points", "",
-           "Each case in a fresh process: peak resident set size (the kernel's ru_maxrss of "
-           "the child), CPU time of all its threads, wall time around it; load average "
+           "Each case in a fresh process: peak resident set size (the child's own VmHWM: the "
+           "kernel's ru_maxrss would carry the parent's size at the fork), CPU time of all its "
+           "threads, wall time around it; load average "
            f"(1 min) at the end {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores. "
            "*Growth / point*: (peak − peak at 10^3 points) / (N − 10^3), what each output "
            "point adds; *output / point*: the bytes of the Result's arrays (s, the point, "
