@@ -1119,7 +1119,7 @@ def _evaluate(light: Any, points: Any, normals: Any) -> tuple[Any, list[str], st
         try:
             e = np.asarray(light.irradiance(points, normals))
         except Exception as exc:  # noqa: BLE001 - counted and reported, not hidden
-            return None, [str(w.message) for w in caught], f"{type(exc).__name__}: {exc}"
+            return None, [str(w.message) for w in caught], f"{exc.__class__.__name__}: {exc}"
     return e, [f"{w.category.__name__}: {w.message} ({w.filename}:{w.lineno})"
                for w in caught], None
 

@@ -403,7 +403,8 @@ def test_rim_receivers_give_the_same_values_in_every_layout(monkeypatch, path):
         both = np.concatenate([p, n], axis=1)
         for pp, nn in ((p.tolist(), n.tolist()), (big_p[::2], big_n[::2]),
                        (np.asfortranarray(p), np.asfortranarray(n)), (both[:, :3], both[:, 3:])):
-            np.testing.assert_array_equal(light.irradiance(pp, nn), ref)
+            # The same float64 receivers in another layout: the same rows reach the same code.
+            assert np.all(light.irradiance(pp, nn) == ref)
 
 
 @pytest.mark.parametrize("path", ["numpy", "compiled"])
@@ -422,4 +423,4 @@ def test_receivers_on_the_rim_of_a_tilted_disk_are_in_its_plane(monkeypatch, pat
         n = rng.normal(size=p.shape)
         n /= np.linalg.norm(n, axis=1)[:, None]
         light = DiskLight([0.0, 0.0, 0.0], rot @ [0.0, 0.0, 1.0], scale, sides="both")
-        np.testing.assert_array_equal(light.irradiance(p, n), 0.0)
+        assert np.all(light.irradiance(p, n) == 0.0)  # in the disk's plane: exactly 0
