@@ -44,6 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from radiometry.surfaces import HalfPlane, Plane, Rect, Segment, Surface
+from radiometry.vectors import MAX_COORDINATE
 
 __all__ = [
     "ProblemError",
@@ -66,7 +67,7 @@ PLANARITY_RTOL = 1e-9
 #: forms and the radiosity kernels take squares, cubes and fourth powers of distances, which
 #: overflow float64 (1.8e308) from about 1e77 m (measured: a strip or a rect light at 1e100 m
 #: overflows); 1e50 m leaves a margin of 1e100 in the fourth power.
-MAX_LENGTH = 1e50
+MAX_LENGTH = MAX_COORDINATE  # the lights' own limit (radiometry.vectors), so both say the same
 #: Smallest non-zero length [m] of a strip, a line light's width or a radius: the mirror of
 #: MAX_LENGTH (a disk of radius 1e-100 m already underflows to 0/0).
 MIN_LENGTH = 1e-50
