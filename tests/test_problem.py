@@ -60,6 +60,7 @@ def test_problem_colours_are_scalar_or_rgb():
     table = {"kind": "strip", "start": [0.0, 1.0], "end": [2.0, 1.0], "radiance": [1.0, 0.5, 0.0],
              "color": 0.5}
     light = parse_light(table, "lights[0]", "2d")
+    # Products of dyadic numbers (1·0.5, 0.5·0.5): exact on every CPU, so compared exactly.
     np.testing.assert_array_equal(light.spectrum, [0.5, 0.25, 0.0])
     surface = parse_surface({"name": "s", "kind": "segment", "start": [0.0, 0.0],
                              "end": [1.0, 0.0], "normal": [0.0, 1.0],
